@@ -17,6 +17,12 @@ use crate::interpolate::prolong;
 use crate::patch::Patch;
 use rayon::prelude::*;
 
+thread_local! {
+    /// Storage of this thread's coarse scratch patches, reused from region to region:
+    /// fills run several times per step on every fine patch.
+    static SCRATCH: std::cell::Cell<Vec<f64>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
 /// One region of fine ghost cells to fill from coarse data.
 #[derive(Clone, Debug)]
 struct Region {
@@ -146,13 +152,17 @@ impl CoarseFinePlan {
         comps: &[ComponentInfo],
     ) {
         let ncomp = comps.len();
+        let mut storage = SCRATCH.take();
         for r in &self.regions[i] {
-            let mut scratch = Patch::new(r.coarse, [0; 3], ncomp);
+            // The sources tile `r.coarse`, so every scratch value is overwritten.
+            let mut scratch = Patch::with_storage(r.coarse, [0; 3], ncomp, storage);
             for (j, piece) in &r.sources {
                 scratch.blend_from(&coarse_old[*j], &coarse_new[*j], alpha, piece);
             }
             prolong(&scratch, patch, &r.fine, self.ratio, dim, comps);
+            storage = scratch.into_storage();
         }
+        SCRATCH.set(storage);
     }
 }
 

@@ -56,36 +56,39 @@ impl ExchangePlan {
 
     /// Fills every ghost cell covered by another patch (or a periodic image).
     pub fn fill(&self, patches: &mut [Patch]) {
-        let gathered = self.gather(patches);
+        let mut buffers = Vec::new();
+        self.gather(patches, &mut buffers);
         patches
             .par_iter_mut()
             .enumerate()
-            .for_each(|(i, patch)| self.scatter(i, patch, &gathered[i]));
+            .for_each(|(i, patch)| self.scatter(i, patch, &buffers[i]));
     }
 
-    /// The values every destination patch receives, read from the sources. Gathering
-    /// everything before writing anything means no patch is read while it is written,
-    /// so the result does not depend on the number of threads.
-    pub fn gather(&self, patches: &[Patch]) -> Vec<Vec<Vec<f64>>> {
+    /// Collects the values every destination patch receives, read from the sources, into
+    /// `buffers` (one per destination, the copies one after another; the caller keeps
+    /// them so that their storage is reused from fill to fill). Gathering everything
+    /// before writing anything means no patch is read while it is written, so the result
+    /// does not depend on the number of threads.
+    pub fn gather(&self, patches: &[Patch], buffers: &mut Vec<Vec<f64>>) {
+        buffers.resize_with(self.copies.len(), Vec::new);
         self.copies
             .par_iter()
-            .map(|items| {
-                items
-                    .iter()
-                    .map(|it| {
-                        let mut buf = Vec::new();
-                        patches[it.source].gather(&it.region.shift(it.shift), &mut buf);
-                        buf
-                    })
-                    .collect()
-            })
-            .collect()
+            .zip(buffers.par_iter_mut())
+            .for_each(|(items, buf)| {
+                buf.clear();
+                for it in items {
+                    patches[it.source].gather(&it.region.shift(it.shift), buf);
+                }
+            });
     }
 
     /// Writes the values [`ExchangePlan::gather`] collected for patch `i` into it.
-    pub fn scatter(&self, i: usize, patch: &mut Patch, values: &[Vec<f64>]) {
-        for (it, buf) in self.copies[i].iter().zip(values) {
-            patch.scatter(&it.region, buf);
+    pub fn scatter(&self, i: usize, patch: &mut Patch, values: &[f64]) {
+        let mut rest = values;
+        for it in &self.copies[i] {
+            let (mine, after) = rest.split_at(patch.ncomp() * it.region.num_cells() as usize);
+            patch.scatter(&it.region, mine);
+            rest = after;
         }
     }
 }

@@ -375,34 +375,33 @@ impl<'a> Hierarchy<'a> {
         let dt = t_end - t;
         let has_finer = l < self.finest();
         let physics = self.physics;
-        let start = std::time::Instant::now();
-        self.fill_ghosts(l, t);
-        self.timers.ghost_exchange += start.elapsed();
-        // The state at t (ghost cells filled): the RK stages' u0, and for a level with a
-        // finer one the old state that level interpolates from.
-        {
-            let lev = &mut self.levels[l];
-            copy_patches(&lev.level.patches, &mut lev.start);
-            lev.has_old = false;
-        }
+        // The step fills the ghost cells for t and keeps the state then in `start`: the RK
+        // stages' u0, and for a level with a finer one the old state that level
+        // interpolates from.
+        self.levels[l].has_old = false;
         if let Some(r) = self.levels[l].register.as_mut().filter(|_| has_finer) {
             r.reset();
         }
         {
             let (coarser, rest) = self.levels.split_at_mut(l);
             let this = &mut rest[0];
-            let coarse = coarser.last();
-            let plan = this.coarse_fill.as_ref();
-            let (bcs, comps) = (&self.bcs, &self.comps);
-            let mut fill = |level: &mut Level, time: f64| fill_level_ghosts(level, plan, coarse, bcs, comps, time);
+            let fill = patch_ghost_fill(
+                this.coarse_fill.as_ref(),
+                coarser.last(),
+                &self.bcs,
+                &self.comps,
+                this.level.geom.dim,
+            );
+            let geom = this.level.geom.clone();
+            let fill = |i: usize, p: &mut Patch, time: f64| fill(i, p, time, &geom);
             advance_level(
                 &mut this.level,
                 l,
                 physics,
-                &mut fill,
+                &fill,
                 t,
                 dt,
-                &this.start,
+                &mut this.start,
                 &mut self.timers,
                 &mut this.work,
             )?;
@@ -507,11 +506,11 @@ impl<'a> Hierarchy<'a> {
         for (name, patches) in per_criterion {
             let mut count = 0;
             for (patch, flags) in self.levels[l].level.patches.iter().zip(&patches) {
-                for (p, flag) in patch.valid.cells().zip(flags) {
-                    if *flag {
-                        tags.set(p);
-                        count += 1;
-                    }
+                let (lo, s) = (patch.valid.lo, patch.valid.size());
+                for (i, _) in flags.iter().enumerate().filter(|(_, &flag)| flag) {
+                    let i = i as i64;
+                    tags.set([lo[0] + i % s[0], lo[1] + i / s[0] % s[1], lo[2] + i / (s[0] * s[1])]);
+                    count += 1;
                 }
             }
             self.tag_counts.get_mut(&name).expect("every criterion is counted")[l] += count;
@@ -767,19 +766,31 @@ fn fill_level_ghosts(
     comps: &[ComponentInfo],
     t: f64,
 ) {
-    let dim = level.geom.dim;
-    match (plan, coarse) {
-        (Some(plan), Some(c)) => {
+    let geom = level.geom.clone();
+    let fill = patch_ghost_fill(plan, coarse, bcs, comps, geom.dim);
+    level.fill_ghosts_with(|i, p| fill(i, p, t, &geom));
+}
+
+/// The fill of one patch's ghost cells that the same-level exchange leaves: from the
+/// coarser level (interpolated in time between its old and new states, then in space)
+/// where `plan` says, then the physical boundaries.
+fn patch_ghost_fill<'a>(
+    plan: Option<&'a CoarseFinePlan>,
+    coarse: Option<&'a AmrLevel>,
+    bcs: &'a Boundaries,
+    comps: &'a [ComponentInfo],
+    dim: usize,
+) -> impl Fn(usize, &mut Patch, f64, &Geometry) + Sync + 'a {
+    move |i, p, t, geom| {
+        if let (Some(plan), Some(c)) = (plan, coarse) {
             let (old, alpha) = if !c.has_old || c.t_new == c.t_old {
                 (&c.level.patches, 1.0)
             } else {
                 (&c.start, (t - c.t_old) / (c.t_new - c.t_old))
             };
-            level.fill_ghosts_with(bcs, comps, t, |i, p| {
-                plan.fill_patch(i, p, old, &c.level.patches, alpha, dim, comps)
-            });
+            plan.fill_patch(i, p, old, &c.level.patches, alpha, dim, comps);
         }
-        _ => level.fill_ghosts(bcs, comps, t),
+        bcs.fill(p, geom, comps, t);
     }
 }
 

@@ -2,7 +2,9 @@
 //!
 //! The stages are u1 = u0 + dt L(u0), u2 = 3/4 u0 + 1/4 (u1 + dt L(u1)),
 //! u = 1/3 u0 + 2/3 (u2 + dt L(u2)), with ghost cells filled before each stage at the
-//! stage's time (t, t + dt, t + dt/2).
+//! stage's time (t, t + dt, t + dt/2). After each stage's update the physics module's
+//! pointwise correction (`PhysicsModule::correct_state`, e.g. a plastic return) runs on
+//! the patch.
 
 use crate::geometry::IndexBox;
 use crate::level::Level;
@@ -12,6 +14,7 @@ use crate::timers::{Phase, PhaseTimers};
 use ndarray::{Array4, Zip};
 use rayon::prelude::*;
 use std::fmt;
+use std::time::Duration;
 
 /// A step that produced an unphysical state: where, and what.
 #[derive(Clone, Debug, PartialEq)]
@@ -48,10 +51,12 @@ pub fn max_dt(level: &Level, physics: &dyn PhysicsModule) -> f64 {
         .reduce(|| f64::INFINITY, f64::min)
 }
 
-/// How the ghost cells of the level being advanced are filled for data at a given time
-/// (same-level exchange, coarse-fine interpolation in space and time, physical
-/// boundaries): the caller knows the hierarchy, the integrator does not.
-pub type GhostFill<'a> = dyn FnMut(&mut Level, f64) + 'a;
+/// Fills the ghost cells of patch `i` of the level being advanced, for data at a given
+/// time, that the same-level exchange does not: coarse-fine interpolation in space and
+/// time, then physical boundaries. The caller knows the hierarchy, the integrator does
+/// not; the integrator scatters the exchange first and calls this inside the stage's
+/// parallel loop, right before the patch's right-hand side.
+pub type PatchFill<'a> = dyn Fn(usize, &mut Patch, f64) + Sync + 'a;
 
 /// The SSP-RK3 weights of the three stages' fluxes in the step: u^{n+1} = u^n +
 /// dt (L0 + L1 + 4 L2) / 6. The flux register accumulates fluxes with them.
@@ -80,21 +85,27 @@ impl StepWork {
 }
 
 /// Advances `level` from `time` by `dt` with SSP-RK3 and checks the new state. On an
-/// unphysical state the level is restored to `start` (its state before the step).
+/// unphysical state the level is restored to its state before the step.
 ///
-/// `level`'s ghost cells must be filled for `time` and `start` must be a copy of its
-/// patches then (the caller keeps it: a coarse level interpolates from it in time).
-/// `work` keeps the work arrays between steps and, after the step, each patch's face
-/// fluxes integrated over the step for refluxing.
+/// Each stage fills the ghost cells first (for the stage's time, the first stage for
+/// `time`): the exchange's gather, then one parallel pass in which every patch gets its
+/// exchange values, `fill` (coarse-fine and boundaries) and its update. Fusing the fill
+/// into the update's pass halves the synchronisations per stage and lets the uneven
+/// cost of filling different patches balance against the physics. The first stage also
+/// copies each filled patch into `start`, the step's u0, which the caller keeps (a
+/// coarse level interpolates from it in time). `work` keeps the work arrays between
+/// steps and, after the step, each patch's face fluxes integrated over the step for
+/// refluxing. The wall time of a fused pass is charged to physics and ghost exchange in
+/// the proportion of the time the patches spent in each.
 #[allow(clippy::too_many_arguments)]
 pub fn advance_level(
     level: &mut Level,
     level_index: usize,
     physics: &dyn PhysicsModule,
-    fill_ghosts: &mut GhostFill,
+    fill: &PatchFill,
     time: f64,
     dt: f64,
-    start: &[Patch],
+    start: &mut Vec<Patch>,
     timers: &mut PhaseTimers,
     work: &mut StepWork,
 ) -> Result<(), StepFailure> {
@@ -108,68 +119,93 @@ pub fn advance_level(
         (1.0 / 3.0, 2.0 / 3.0, time + 0.5 * dt),
     ];
     work.items.resize_with(level.patches.len(), || None);
+    let same_layout = start.len() == level.patches.len()
+        && start
+            .iter()
+            .zip(&level.patches)
+            .all(|(a, b)| a.valid == b.valid && a.data.dim() == b.data.dim());
+    if !same_layout {
+        *start = level.patches.clone();
+    }
     let mut checked: Vec<Result<(), BadCell>> = Vec::new();
     for (stage, (w_old, w_new, stage_time)) in stages.into_iter().enumerate() {
-        if stage > 0 {
-            timers.time(Phase::GhostExchange, || fill_ghosts(level, stage_time));
-        }
+        timers.time(Phase::GhostExchange, || level.gather_exchange());
         let flux_weight = dt * STAGE_WEIGHTS[stage];
         let last = stage == 2;
-        checked = timers.time(Phase::Physics, || {
-            level
-                .patches
-                .par_iter_mut()
-                .zip(start.par_iter())
-                .zip(work.items.par_iter_mut())
-                .map(|((patch, u0), w)| {
-                    if w.as_ref().is_none_or(|(valid, ..)| *valid != patch.valid) {
-                        let s = patch.valid.size();
-                        *w = Some((
-                            patch.valid,
-                            Array4::zeros((ncomp, s[2] as usize, s[1] as usize, s[0] as usize)),
-                            FaceFluxes::new(&patch.valid, pg.dim, ncomp),
-                            FaceFluxes::new(&patch.valid, pg.dim, ncomp),
-                        ));
-                    }
-                    let (_, rhs, fluxes, sum) = w.as_mut().expect("allocated above");
-                    physics.rhs(patch, &pg, rhs, fluxes);
-                    for (acc, f) in sum.axes.iter_mut().zip(&fluxes.axes) {
-                        if stage == 0 {
-                            Zip::from(acc).and(f).for_each(|a, &v| *a = flux_weight * v);
-                        } else {
-                            Zip::from(acc).and(f).for_each(|a, &v| *a += flux_weight * v);
-                        }
-                    }
-                    Zip::from(patch.valid_view_mut())
-                        .and(u0.valid_view())
-                        .and(&*rhs)
-                        .for_each(|u, &a, &l| *u = w_old * a + w_new * (*u + dt * l));
-                    if last {
-                        physics.check_state(patch)
+        let region = std::time::Instant::now();
+        let (patches, exchange) = level.patches_and_exchange();
+        let results: Vec<(Result<(), BadCell>, Duration, Duration)> = patches
+            .par_iter_mut()
+            .zip(start.par_iter_mut())
+            .zip(work.items.par_iter_mut())
+            .enumerate()
+            .map(|(i, ((patch, u0), w))| {
+                let filling = std::time::Instant::now();
+                exchange.scatter(i, patch);
+                fill(i, patch, stage_time);
+                let computing = std::time::Instant::now();
+                let fill_time = computing - filling;
+                if stage == 0 {
+                    u0.data.assign(&patch.data);
+                }
+                if w.as_ref().is_none_or(|(valid, ..)| *valid != patch.valid) {
+                    let s = patch.valid.size();
+                    *w = Some((
+                        patch.valid,
+                        Array4::zeros((ncomp, s[2] as usize, s[1] as usize, s[0] as usize)),
+                        FaceFluxes::new(&patch.valid, pg.dim, ncomp),
+                        FaceFluxes::new(&patch.valid, pg.dim, ncomp),
+                    ));
+                }
+                let (_, rhs, fluxes, sum) = w.as_mut().expect("allocated above");
+                physics.rhs(patch, &pg, rhs, fluxes);
+                for (acc, f) in sum.axes.iter_mut().zip(&fluxes.axes) {
+                    if stage == 0 {
+                        Zip::from(acc).and(f).for_each(|a, &v| *a = flux_weight * v);
                     } else {
-                        Ok(())
+                        Zip::from(acc).and(f).for_each(|a, &v| *a += flux_weight * v);
                     }
-                })
-                .collect()
-        });
+                }
+                Zip::from(patch.valid_view_mut())
+                    .and(u0.valid_view())
+                    .and(&*rhs)
+                    .for_each(|u, &a, &l| *u = w_old * a + w_new * (*u + dt * l));
+                physics.correct_state(patch, &pg, w_new * dt);
+                let result = if last { physics.check_state(patch) } else { Ok(()) };
+                (result, fill_time, computing.elapsed())
+            })
+            .collect();
+        let wall = region.elapsed();
+        let (fill_cpu, physics_cpu) = results
+            .iter()
+            .fold((Duration::ZERO, Duration::ZERO), |(f, p), r| (f + r.1, p + r.2));
+        let total_cpu = (fill_cpu + physics_cpu).as_secs_f64();
+        let fill_share = if total_cpu > 0.0 {
+            fill_cpu.as_secs_f64() / total_cpu
+        } else {
+            0.0
+        };
+        let fill_wall = wall.mul_f64(fill_share);
+        timers.ghost_exchange += fill_wall;
+        timers.physics += wall - fill_wall;
+        checked = results.into_iter().map(|r| r.0).collect();
     }
     let first_bad = checked
         .into_iter()
         .enumerate()
         .find_map(|(i, r)| r.err().map(|bad| (i, bad)));
-    let checked: Result<(), (usize, BadCell)> = match first_bad {
-        Some(e) => Err(e),
+    match first_bad {
         None => Ok(()),
-    };
-    checked.map(|_| ()).map_err(|(patch, bad)| {
-        // Leave the level as it was before the step: the last good state.
-        for (p, u0) in level.patches.iter_mut().zip(start) {
-            p.data.assign(&u0.data);
+        Some((patch, bad)) => {
+            // Leave the level as it was before the step: the last good state.
+            for (p, u0) in level.patches.iter_mut().zip(start.iter()) {
+                p.data.assign(&u0.data);
+            }
+            Err(StepFailure {
+                level: level_index,
+                patch,
+                bad,
+            })
         }
-        StepFailure {
-            level: level_index,
-            patch,
-            bad,
-        }
-    })
+    }
 }

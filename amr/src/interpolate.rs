@@ -94,28 +94,6 @@ fn check_args(ratio: i64, dim: usize) {
     assert!((1..=3).contains(&dim), "dimension must be 1, 2 or 3, got {dim}");
 }
 
-/// Central difference and MC-limited slope of the cell `u` between `ul` and `ur` (in
-/// units of value per coarse cell width).
-///
-/// MC limiter (van Leer 1977): `minmod(2 dl, 2 dr, dc)` with `dl = u - ul`,
-/// `dr = ur - u`, `dc = (ur - ul) / 2`; zero at an extremum (`dl`, `dr` of different
-/// sign or one of them zero). The signs are compared rather than the product `dl * dr`
-/// so that tiny differences cannot underflow to a spurious zero.
-#[inline]
-fn mc_slope(ul: f64, u: f64, ur: f64) -> (f64, f64) {
-    let dl = u - ul;
-    let dr = ur - u;
-    let dc = 0.5 * (ur - ul);
-    let monotone = (dl > 0.0 && dr > 0.0) || (dl < 0.0 && dr < 0.0);
-    let limited = if monotone {
-        // dl, dr and dc share a sign here.
-        dc.signum() * dc.abs().min(2.0 * dl.abs()).min(2.0 * dr.abs())
-    } else {
-        0.0
-    };
-    (dc, limited)
-}
-
 /// Offsets `xi_m = (m + 1/2) / r - 1/2` (in coarse cell widths) of the centres of the `r`
 /// fine cells of a coarse cell from its centre, written as `(2m + 1 - r) / (2r)`: exact in
 /// binary for r = 2 and 4 and exactly antisymmetric (`xi_{r-1-m} = -xi_m`) for any r,
@@ -189,8 +167,17 @@ pub fn prolong(
     let fs = Strides::of(fine);
     let cdata = coarse.data.as_slice().expect("patch data is contiguous");
     let fdata = fine.data.as_slice_mut().expect("patch data is contiguous");
-    // Unlimited (central) slopes of the current coarse cell, [component][axis].
-    let mut central = vec![[0.0f64; 3]; ncomp];
+    // The coarse cells of `cbox` lie in one contiguous stretch of each component's
+    // storage; the limiting factors are computed over that whole stretch at once (the
+    // cells between its rows are computed too and never used), a loop the compiler
+    // vectorises, instead of cell by cell.
+    let first = cs.cell(cbox.lo);
+    let stretch = cs.cell(cbox.hi) - first + 1;
+    let alpha = if any_linear {
+        limiting_factors(cdata, &cs, first, stretch, &linear, dim)
+    } else {
+        Vec::new()
+    };
 
     for kc in cbox.lo[2]..=cbox.hi[2] {
         for jc in cbox.lo[1]..=cbox.hi[1] {
@@ -200,38 +187,38 @@ pub fn prolong(
                 // The fine cells of this coarse cell that lie in the region.
                 let flo: IntVect = std::array::from_fn(|d| (pc[d] * r[d]).max(fine_region.lo[d]));
                 let fhi: IntVect = std::array::from_fn(|d| (pc[d] * r[d] + r[d] - 1).min(fine_region.hi[d]));
-
-                // Shared per-axis limiting factor.
-                let mut alpha = [1.0f64; 3];
-                if any_linear {
-                    for c in (0..ncomp).filter(|&c| linear[c]) {
-                        let base = c * cs.comp + oc;
-                        let u = cdata[base];
-                        for d in 0..dim {
-                            let st = cs.axis[d];
-                            let (dc, lim) = mc_slope(cdata[base - st], u, cdata[base + st]);
-                            central[c][d] = dc;
-                            if dc != 0.0 {
-                                alpha[d] = alpha[d].min(lim / dc);
-                            }
-                        }
+                let n = (fhi[0] - flo[0] + 1) as usize;
+                let m0 = (flo[0] - pc[0] * r[0]) as usize;
+                let factor: [f64; 3] = std::array::from_fn(|d| {
+                    if any_linear && d < dim {
+                        alpha[d * stretch + oc - first]
+                    } else {
+                        0.0
                     }
-                }
+                });
 
-                for c in 0..ncomp {
-                    let u = cdata[c * cs.comp + oc];
+                for (c, &is_linear) in linear.iter().enumerate() {
+                    let base = c * cs.comp + oc;
+                    let u = cdata[base];
                     let fbase = c * fs.comp;
-                    if !linear[c] {
+                    if !is_linear {
                         for kf in flo[2]..=fhi[2] {
                             for jf in flo[1]..=fhi[1] {
                                 let o = fbase + fs.cell([flo[0], jf, kf]);
-                                let n = (fhi[0] - flo[0] + 1) as usize;
                                 fdata[o..o + n].fill(u);
                             }
                         }
                         continue;
                     }
-                    let s: [f64; 3] = std::array::from_fn(|d| if d < dim { alpha[d] * central[c][d] } else { 0.0 });
+                    // The shared factor times the central difference.
+                    let s: [f64; 3] = std::array::from_fn(|d| {
+                        if d < dim {
+                            let st = cs.axis[d];
+                            factor[d] * (0.5 * (cdata[base + st] - cdata[base - st]))
+                        } else {
+                            0.0
+                        }
+                    });
                     for kf in flo[2]..=fhi[2] {
                         let cz = if dim > 2 {
                             s[2] * xi[(kf - pc[2] * r[2]) as usize]
@@ -245,8 +232,6 @@ pub fn prolong(
                                 0.0
                             };
                             let o = fbase + fs.cell([flo[0], jf, kf]);
-                            let m0 = (flo[0] - pc[0] * r[0]) as usize;
-                            let n = (fhi[0] - flo[0] + 1) as usize;
                             // The correction of the mirror-image fine cell is the exact
                             // negative of this one (every term flips sign), so the sum over
                             // the coarse cell's fine cells cancels to round-off in u.
@@ -261,18 +246,66 @@ pub fn prolong(
     }
 }
 
-/// Sum of `f(lo..lo + n)` by recursive halving (pairwise summation). Equal terms then
-/// add exactly when `n` is a power of two (`c + c = 2c`, `2c + 2c = 4c`, ...), which a
-/// left-to-right sum does not guarantee (`2c + c` can round), and the round-off of
-/// unequal terms grows like log n.
+/// The shared per-axis limiting factors (step 2 of the module documentation) of the
+/// coarse cells at offsets `first..first + stretch` of component 0's storage: entry
+/// `d * stretch + o` is `alpha_d` of the cell at offset `first + o`, the minimum over the
+/// ConservativeLinear components of `limited slope / central difference`, or 1 where no
+/// component imposes a limit. The neighbours along each used axis must be stored.
+fn limiting_factors(data: &[f64], cs: &Strides, first: usize, stretch: usize, linear: &[bool], dim: usize) -> Vec<f64> {
+    let mut alpha = vec![1.0f64; dim * stretch];
+    for (c, _) in linear.iter().enumerate().filter(|(_, &l)| l) {
+        let base = c * cs.comp + first;
+        for (d, factors) in alpha.chunks_exact_mut(stretch).enumerate() {
+            let st = cs.axis[d];
+            let lower = &data[base - st..base - st + stretch];
+            let centre = &data[base..base + stretch];
+            let upper = &data[base + st..base + st + stretch];
+            for (((a, &ul), &u), &ur) in factors.iter_mut().zip(lower).zip(centre).zip(upper) {
+                *a = a.min(limiter_ratio(ul, u, ur));
+            }
+        }
+    }
+    alpha
+}
+
+/// `limited slope / central difference` of one component along one axis: the MC slope
+/// of van Leer (1977), `minmod(2 dl, 2 dr, dc)` with `dl = u - ul`, `dr = ur - u`,
+/// `dc = (ur - ul) / 2`, divided by `dc`, that is `min(|dc|, 2|dl|, 2|dr|) / |dc|` where
+/// `dl` and `dr` share a sign, 0 at an extremum (signs differ or one is zero), and 1 where
+/// `dc` is zero (no limit imposed). The signs are compared rather than the product
+/// `dl * dr` so that tiny differences cannot underflow to a spurious zero. Written without
+/// early returns so that the loop over cells vectorises.
 #[inline]
-fn pairwise<F: Fn(usize) -> f64>(lo: usize, n: usize, f: &F) -> f64 {
-    match n {
-        1 => f(lo),
-        2 => f(lo) + f(lo + 1),
-        _ => {
-            let h = n / 2;
-            pairwise(lo, h, f) + pairwise(lo + h, n - h, f)
+fn limiter_ratio(ul: f64, u: f64, ur: f64) -> f64 {
+    let dl = u - ul;
+    let dr = ur - u;
+    let dc = 0.5 * (ur - ul);
+    let monotone = (dl > 0.0 && dr > 0.0) || (dl < 0.0 && dr < 0.0);
+    let ratio = dc.abs().min(2.0 * dl.abs()).min(2.0 * dr.abs()) / dc.abs();
+    if dc == 0.0 {
+        1.0
+    } else if monotone {
+        ratio
+    } else {
+        0.0
+    }
+}
+
+/// Sum of `v` by recursive halving (pairwise summation). Equal terms then add exactly
+/// when their count is a power of two (`c + c = 2c`, `2c + 2c = 4c`, ...), which a
+/// left-to-right sum does not guarantee (`2c + c` can round), and the round-off of
+/// unequal terms grows like log n. The counts of the refinement ratios in use are
+/// spelled out (in the same order as the halving) so that they need no recursion.
+#[inline]
+fn pairwise(v: &[f64]) -> f64 {
+    match v.len() {
+        1 => v[0],
+        2 => v[0] + v[1],
+        3 => v[0] + (v[1] + v[2]),
+        4 => (v[0] + v[1]) + (v[2] + v[3]),
+        n => {
+            let (a, b) = v.split_at(n / 2);
+            pairwise(a) + pairwise(b)
         }
     }
 }
@@ -316,18 +349,21 @@ pub fn restrict(fine: &Patch, coarse: &mut Patch, coarse_region: &IndexBox, rati
     let fdata = fine.data.as_slice().expect("patch data is contiguous");
     let cdata = coarse.data.as_slice_mut().expect("patch data is contiguous");
 
+    // Partial sums of the rows and planes under one coarse cell, summed pairwise in turn.
+    let mut rows = vec![0.0; ry];
+    let mut planes = vec![0.0; rz];
     for c in 0..ncomp {
         for kc in coarse_region.lo[2]..=coarse_region.hi[2] {
             for jc in coarse_region.lo[1]..=coarse_region.hi[1] {
                 for ic in coarse_region.lo[0]..=coarse_region.hi[0] {
                     let base = c * fs.comp + fs.cell([ic * r[0], jc * r[1], kc * r[2]]);
-                    let sum = pairwise(0, rz, &|kk| {
-                        pairwise(0, ry, &|jj| {
-                            let row = &fdata[base + kk * fs.axis[2] + jj * fs.axis[1]..][..rx];
-                            pairwise(0, rx, &|ii| row[ii])
-                        })
-                    });
-                    cdata[c * cs.comp + cs.cell([ic, jc, kc])] = sum / count;
+                    for (kk, plane) in planes.iter_mut().enumerate() {
+                        for (jj, row) in rows.iter_mut().enumerate() {
+                            *row = pairwise(&fdata[base + kk * fs.axis[2] + jj * fs.axis[1]..][..rx]);
+                        }
+                        *plane = pairwise(&rows);
+                    }
+                    cdata[c * cs.comp + cs.cell([ic, jc, kc])] = pairwise(&planes) / count;
                 }
             }
         }

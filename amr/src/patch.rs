@@ -25,6 +25,29 @@ impl Patch {
         }
     }
 
+    /// A patch on `storage` reused from an earlier one ([`Patch::into_storage`]): resized
+    /// to fit, and holding whatever values it had (the caller overwrites them).
+    pub fn with_storage(valid: IndexBox, ghost: IntVect, ncomp: usize, mut storage: Vec<f64>) -> Self {
+        let g = valid.grow(ghost).size();
+        let shape = (ncomp, g[2] as usize, g[1] as usize, g[0] as usize);
+        storage.resize(shape.0 * shape.1 * shape.2 * shape.3, 0.0);
+        Patch {
+            valid,
+            ghost,
+            data: Array4::from_shape_vec(shape, storage).expect("storage resized to the shape"),
+        }
+    }
+
+    /// The patch's storage, for reuse by [`Patch::with_storage`].
+    pub fn into_storage(self) -> Vec<f64> {
+        let (storage, offset) = self.data.into_raw_vec_and_offset();
+        debug_assert!(
+            offset.is_none_or(|o| o == 0),
+            "an owned standard-layout array starts its storage"
+        );
+        storage
+    }
+
     /// The valid box grown by the ghost cells: every cell that has storage.
     pub fn grown(&self) -> IndexBox {
         self.valid.grow(self.ghost)
@@ -87,49 +110,40 @@ impl Patch {
     /// (a plain copy), exactly `old` when it is 0. Copies whole rows of storage.
     pub fn blend_from(&mut self, old: &Patch, new: &Patch, alpha: f64, region: &IndexBox) {
         let nx = region.size()[0] as usize;
-        for c in 0..self.ncomp() {
-            for k in region.lo[2]..=region.hi[2] {
-                for j in region.lo[1]..=region.hi[1] {
-                    let p = [region.lo[0], j, k];
-                    let (d, b) = (self.linear(c, p), new.linear(c, p));
-                    let dst = &mut self.data.as_slice_mut().expect("patch data is contiguous")[d..d + nx];
-                    let bv = &new.data.as_slice().expect("patch data is contiguous")[b..b + nx];
-                    if alpha == 1.0 {
-                        dst.copy_from_slice(bv);
-                    } else {
-                        let a = old.linear(c, p);
-                        let av = &old.data.as_slice().expect("patch data is contiguous")[a..a + nx];
-                        for ((x, &y), &z) in dst.iter_mut().zip(av).zip(bv) {
-                            *x = y + alpha * (z - y);
-                        }
-                    }
-                }
+        let rows = self.row_starts(region).zip(new.row_starts(region));
+        let dst = self.data.as_slice_mut().expect("patch data is contiguous");
+        let new_data = new.data.as_slice().expect("patch data is contiguous");
+        if alpha == 1.0 {
+            for (d, b) in rows {
+                dst[d..d + nx].copy_from_slice(&new_data[b..b + nx]);
+            }
+            return;
+        }
+        let old_data = old.data.as_slice().expect("patch data is contiguous");
+        for ((d, b), a) in rows.zip(old.row_starts(region)) {
+            for ((x, &y), &z) in dst[d..d + nx]
+                .iter_mut()
+                .zip(&old_data[a..a + nx])
+                .zip(&new_data[b..b + nx])
+            {
+                *x = y + alpha * (z - y);
             }
         }
     }
 
-    /// Linear storage offset of cell `p` in component `c`.
-    #[inline]
-    fn linear(&self, c: usize, p: IntVect) -> usize {
-        let g = self.grown();
-        let s = g.size();
-        let (k, j, i) = self.local(p);
-        ((c * s[2] as usize + k) * s[1] as usize + j) * s[0] as usize + i
+    /// Storage offsets of the first cell of every x-row of `region` (which must lie in
+    /// the grown box), component slowest, then z, then y.
+    fn row_starts(&self, region: &IndexBox) -> Rows {
+        Rows::of(&self.grown(), self.ncomp(), region)
     }
 
     /// The values of `region` (all components, component slowest, x fastest).
     pub fn gather(&self, region: &IndexBox, out: &mut Vec<f64>) {
-        let s = region.size();
-        let nx = s[0] as usize;
+        let nx = region.size()[0] as usize;
         let data = self.data.as_slice().expect("patch data is contiguous");
         out.reserve(self.ncomp() * region.num_cells() as usize);
-        for c in 0..self.ncomp() {
-            for k in region.lo[2]..=region.hi[2] {
-                for j in region.lo[1]..=region.hi[1] {
-                    let o = self.linear(c, [region.lo[0], j, k]);
-                    out.extend_from_slice(&data[o..o + nx]);
-                }
-            }
+        for o in self.row_starts(region) {
+            out.extend_from_slice(&data[o..o + nx]);
         }
     }
 
@@ -141,16 +155,83 @@ impl Patch {
             self.ncomp() * region.num_cells() as usize,
             "scatter: value count"
         );
-        let mut rows = values.chunks_exact(nx);
-        for c in 0..self.ncomp() {
-            for k in region.lo[2]..=region.hi[2] {
-                for j in region.lo[1]..=region.hi[1] {
-                    let o = self.linear(c, [region.lo[0], j, k]);
-                    let row = rows.next().expect("length checked above");
-                    self.data.as_slice_mut().expect("patch data is contiguous")[o..o + nx].copy_from_slice(row);
-                }
-            }
+        let rows = self.row_starts(region);
+        let data = self.data.as_slice_mut().expect("patch data is contiguous");
+        for (o, row) in rows.zip(values.chunks_exact(nx)) {
+            data[o..o + nx].copy_from_slice(row);
         }
+    }
+}
+
+/// The storage offsets of the x-rows of a region of a patch's grown box, component by
+/// component: the offset arithmetic is done once per region, not once per row.
+struct Rows {
+    /// Offset of the current row.
+    next: usize,
+    /// Rows left in the current z-plane, z-planes left in the component, components left.
+    left: [usize; 3],
+    /// Rows per plane and planes per component of the region.
+    counts: [usize; 2],
+    /// Storage strides of y, z and the component.
+    strides: [usize; 3],
+    /// Offset of the region's first row in the current component and plane.
+    component_start: usize,
+    plane_start: usize,
+}
+
+impl Rows {
+    fn of(grown: &IndexBox, ncomp: usize, region: &IndexBox) -> Self {
+        debug_assert!(
+            grown.contains_box(region),
+            "region {region} outside the storage {grown}"
+        );
+        let s = grown.size();
+        let (sx, sy, sz) = (s[0] as usize, s[1] as usize, s[2] as usize);
+        let r = region.size();
+        let start = ((region.lo[2] - grown.lo[2]) as usize * sy + (region.lo[1] - grown.lo[1]) as usize) * sx
+            + (region.lo[0] - grown.lo[0]) as usize;
+        let counts = [r[1] as usize, r[2] as usize];
+        Rows {
+            next: start,
+            left: if region.is_empty() {
+                [0; 3]
+            } else {
+                [counts[0], counts[1], ncomp]
+            },
+            counts,
+            strides: [sx, sx * sy, sx * sy * sz],
+            component_start: start,
+            plane_start: start,
+        }
+    }
+}
+
+impl Iterator for Rows {
+    type Item = usize;
+
+    #[inline]
+    fn next(&mut self) -> Option<usize> {
+        if self.left[2] == 0 {
+            return None;
+        }
+        let row = self.next;
+        self.left[0] -= 1;
+        if self.left[0] > 0 {
+            self.next += self.strides[0];
+            return Some(row);
+        }
+        self.left[0] = self.counts[0];
+        self.left[1] -= 1;
+        if self.left[1] > 0 {
+            self.plane_start += self.strides[1];
+        } else {
+            self.left[1] = self.counts[1];
+            self.left[2] -= 1;
+            self.component_start += self.strides[2];
+            self.plane_start = self.component_start;
+        }
+        self.next = self.plane_start;
+        Some(row)
     }
 }
 

@@ -98,6 +98,17 @@ pub trait PhysicsModule: Send + Sync {
     /// of `region`. Refinement criteria read any of these fields by name.
     fn derive_plot_fields(&self, state: &Patch, region: &IndexBox, out: &mut Array4<f64>);
 
+    /// Pointwise correction after each RK stage update (plastic return, melting): the
+    /// framework calls it on every patch right after the stage has updated the valid
+    /// cells, before the state is checked or used again. `dt` is the time the stage's
+    /// update advanced by (its weight in the SSP-RK3 step times the step: dt, dt / 4,
+    /// 2 dt / 3), so an increment the correction makes divided by `dt` is a rate.
+    /// Operator splitting of this kind keeps stiff, pointwise constraints out of the
+    /// spatial operator. The default does nothing.
+    fn correct_state(&self, state: &mut Patch, geom: &PatchGeometry, dt: f64) {
+        let _ = (state, geom, dt);
+    }
+
     /// Refinement criteria the module supplies by name, for decks to use.
     fn criteria(&self) -> Vec<&'static str> {
         Vec::new()

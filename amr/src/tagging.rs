@@ -6,7 +6,7 @@
 //! named criterion of a deck applies on its own range of levels, and the framework
 //! counts the cells each one tags, per level, so that refinement experiments compare.
 
-use crate::geometry::{IndexBox, IntVect};
+use crate::geometry::IndexBox;
 use crate::physics::PatchGeometry;
 use serde::{Deserialize, Serialize};
 
@@ -117,32 +117,44 @@ impl PatchFields<'_> {
         Ok(&self.values[n * len..(n + 1) * len])
     }
 
-    fn at(&self, f: &[f64], p: IntVect) -> f64 {
-        f[self.region.offset(p)]
-    }
-
-    fn neighbours(&self, f: &[f64], p: IntVect, d: usize) -> (f64, f64, f64) {
-        let mut lo = p;
-        let mut hi = p;
-        lo[d] -= 1;
-        hi[d] += 1;
-        (self.at(f, lo), self.at(f, p), self.at(f, hi))
+    /// The offsets in `region` of the valid cells (x fastest), and the offset strides of
+    /// the used axes: neighbour `p ± e_d` of the cell at offset `o` is at `o ± stride[d]`.
+    fn stencil(&self) -> (Vec<usize>, Vec<usize>) {
+        let s = self.region.size();
+        let strides = [1, s[0] as usize, (s[0] * s[1]) as usize];
+        let v = self.valid;
+        let mut offsets = Vec::with_capacity(v.num_cells() as usize);
+        for k in v.lo[2]..=v.hi[2] {
+            for j in v.lo[1]..=v.hi[1] {
+                let row = self.region.offset([v.lo[0], j, k]);
+                offsets.extend(row..row + v.size()[0] as usize);
+            }
+        }
+        (offsets, strides[..self.geom.dim].to_vec())
     }
 }
 
 /// The tags of `criterion` on the valid cells of a patch (x fastest).
 pub fn evaluate(criterion: &Criterion, pf: &PatchFields) -> Result<Vec<bool>, String> {
-    let dim = pf.geom.dim;
-    let cells: Vec<IntVect> = pf.valid.cells().collect();
-    let per_cell = |test: &dyn Fn(IntVect) -> bool| cells.iter().map(|&p| test(p)).collect::<Vec<bool>>();
+    let (offsets, strides) = pf.stencil();
+    evaluate_on(criterion, pf, &offsets, &strides)
+}
+
+fn evaluate_on(
+    criterion: &Criterion,
+    pf: &PatchFields,
+    offsets: &[usize],
+    strides: &[usize],
+) -> Result<Vec<bool>, String> {
+    let per_cell = |test: &dyn Fn(usize) -> bool| offsets.iter().map(|&o| test(o)).collect::<Vec<bool>>();
     Ok(match criterion {
         Criterion::Gradient { field, threshold } => {
             let f = pf.field(field)?;
-            per_cell(&|p| max_half_difference(pf, f, p, dim) > *threshold)
+            per_cell(&|o| max_half_difference(f, o, strides) > *threshold)
         }
         Criterion::RelativeGradient { field, threshold } => {
             let f = pf.field(field)?;
-            per_cell(&|p| max_half_difference(pf, f, p, dim) > *threshold * pf.at(f, p).abs().max(f64::MIN_POSITIVE))
+            per_cell(&|o| max_half_difference(f, o, strides) > *threshold * f[o].abs().max(f64::MIN_POSITIVE))
         }
         Criterion::Loehner {
             field,
@@ -150,10 +162,10 @@ pub fn evaluate(criterion: &Criterion, pf: &PatchFields) -> Result<Vec<bool>, St
             noise,
         } => {
             let f = pf.field(field)?;
-            per_cell(&|p| {
+            per_cell(&|o| {
                 let (mut num, mut den) = (0.0, 0.0);
-                for d in 0..dim {
-                    let (a, b, c) = pf.neighbours(f, p, d);
+                for &st in strides {
+                    let (a, b, c) = (f[o - st], f[o], f[o + st]);
                     num += (c - 2.0 * b + a).powi(2);
                     den += ((c - b).abs() + (b - a).abs() + noise * (c.abs() + 2.0 * b.abs() + a.abs())).powi(2);
                 }
@@ -162,22 +174,26 @@ pub fn evaluate(criterion: &Criterion, pf: &PatchFields) -> Result<Vec<bool>, St
         }
         Criterion::Above { field, value } => {
             let f = pf.field(field)?;
-            per_cell(&|p| pf.at(f, p) > *value)
+            per_cell(&|o| f[o] > *value)
         }
         Criterion::Below { field, value } => {
             let f = pf.field(field)?;
-            per_cell(&|p| pf.at(f, p) < *value)
+            per_cell(&|o| f[o] < *value)
         }
-        Criterion::Region { lo, hi } => per_cell(&|p| {
-            let x = pf.geom.cell_center(p);
-            (0..dim).all(|d| x[d] >= lo[d] && x[d] <= hi[d])
-        }),
-        Criterion::TimeWindow { start, end } => vec![pf.time >= *start && pf.time <= *end; cells.len()],
+        Criterion::Region { lo, hi } => pf
+            .valid
+            .cells()
+            .map(|p| {
+                let x = pf.geom.cell_center(p);
+                (0..pf.geom.dim).all(|d| x[d] >= lo[d] && x[d] <= hi[d])
+            })
+            .collect(),
+        Criterion::TimeWindow { start, end } => vec![pf.time >= *start && pf.time <= *end; offsets.len()],
         Criterion::Any(list) | Criterion::All(list) => {
             let all = matches!(criterion, Criterion::All(_));
-            let mut acc = vec![all; cells.len()];
+            let mut acc = vec![all; offsets.len()];
             for c in list {
-                for (a, t) in acc.iter_mut().zip(evaluate(c, pf)?) {
+                for (a, t) in acc.iter_mut().zip(evaluate_on(c, pf, offsets, strides)?) {
                     *a = if all { *a && t } else { *a || t };
                 }
             }
@@ -189,12 +205,11 @@ pub fn evaluate(criterion: &Criterion, pf: &PatchFields) -> Result<Vec<bool>, St
     })
 }
 
-fn max_half_difference(pf: &PatchFields, f: &[f64], p: IntVect, dim: usize) -> f64 {
-    (0..dim)
-        .map(|d| {
-            let (a, _, c) = pf.neighbours(f, p, d);
-            0.5 * (c - a).abs()
-        })
+/// max over the used axes of |f(o + stride) - f(o - stride)| / 2.
+fn max_half_difference(f: &[f64], o: usize, strides: &[usize]) -> f64 {
+    strides
+        .iter()
+        .map(|&st| 0.5 * (f[o + st] - f[o - st]).abs())
         .fold(0.0, f64::max)
 }
 

@@ -4,6 +4,7 @@
 use amr::boundary::Boundaries;
 use amr::integrator::advance_level;
 use amr::level::Level;
+use amr::patch::Patch;
 use amr::physics::PhysicsModule;
 use amr::timers::PhaseTimers;
 use amr::{Geometry, IndexBox};
@@ -51,11 +52,11 @@ fn bench(c: &mut Criterion) {
             |lev| {
                 let mut timers = PhaseTimers::default();
                 let comps = physics.components();
-                let mut fill = |l: &mut Level, t: f64| l.fill_ghosts(&bcs, comps, t);
-                fill(lev, 0.0);
-                let start = lev.patches.clone();
+                let geom = lev.geom.clone();
+                let fill = |_: usize, p: &mut Patch, t: f64| bcs.fill(p, &geom, comps, t);
+                let mut start = Vec::new();
                 let mut work = amr::integrator::StepWork::default();
-                advance_level(lev, 0, &physics, &mut fill, 0.0, 1e-3, &start, &mut timers, &mut work).unwrap();
+                advance_level(lev, 0, &physics, &fill, 0.0, 1e-3, &mut start, &mut timers, &mut work).unwrap();
             },
             criterion::BatchSize::LargeInput,
         )

@@ -398,24 +398,25 @@ impl PhysicsModule for Euler {
             let (alpha, beta) = self.mixture(u);
             cells.push((w.p + beta / (alpha + 1.0), w.velocity));
         });
-        let at = |p: amr::IntVect| &cells[region.offset(p)];
-        let flags = state
-            .valid
-            .cells()
-            .map(|p| {
-                let mut jump: f64 = 0.0;
-                let mut divergence = 0.0;
-                for d in 0..self.dim {
-                    let (mut lo, mut hi) = (p, p);
-                    lo[d] -= 1;
-                    hi[d] += 1;
-                    let ((pl, ul), (ph, uh)) = (at(lo), at(hi));
-                    jump = jump.max((ph - pl).abs() / ph.min(*pl));
-                    divergence += (uh[d] - ul[d]) / (2.0 * geom.dx[d]);
-                }
-                jump > threshold && divergence < 0.0
-            })
-            .collect();
+        let rs = region.size();
+        let strides = [1, rs[0] as usize, (rs[0] * rs[1]) as usize];
+        let v = state.valid;
+        let mut flags = Vec::with_capacity(v.num_cells() as usize);
+        for k in v.lo[2]..=v.hi[2] {
+            for j in v.lo[1]..=v.hi[1] {
+                let row = region.offset([v.lo[0], j, k]);
+                flags.extend((row..row + v.size()[0] as usize).map(|o| {
+                    let mut jump: f64 = 0.0;
+                    let mut divergence = 0.0;
+                    for d in 0..self.dim {
+                        let ((pl, ul), (ph, uh)) = (&cells[o - strides[d]], &cells[o + strides[d]]);
+                        jump = jump.max((ph - pl).abs() / ph.min(*pl));
+                        divergence += (uh[d] - ul[d]) / (2.0 * geom.dx[d]);
+                    }
+                    jump > threshold && divergence < 0.0
+                }));
+            }
+        }
         Some(flags)
     }
 }
