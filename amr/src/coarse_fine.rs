@@ -76,7 +76,7 @@ impl CoarseFinePlan {
             }
         }
         let regions: Vec<Vec<IndexBox>> = fine_boxes
-            .iter()
+            .par_iter()
             .map(|b| subtract_all(vec![b.grow(ghost).intersect(&allowed)], &covering))
             .collect();
         Self::for_regions(regions, dim, coarse_boxes, coarse_ghost, ratio)
@@ -93,29 +93,32 @@ impl CoarseFinePlan {
         let coarse_grown: Vec<IndexBox> = coarse_boxes.iter().map(|b| b.grow(coarse_ghost)).collect();
         let mut one = [0; 3];
         one[..dim].fill(1);
-        let mut planned = Vec::with_capacity(regions.len());
-        for (i, list) in regions.into_iter().enumerate() {
-            let mut out = Vec::with_capacity(list.len());
-            for fine in list {
-                let coarse = fine.coarsen(ratio, dim).grow(one);
-                let mut sources = Vec::new();
-                let mut remaining = vec![coarse];
-                for (j, cb) in coarse_boxes.iter().enumerate() {
-                    take(&mut remaining, cb, j, &mut sources);
-                }
-                for (j, cg) in coarse_grown.iter().enumerate() {
-                    take(&mut remaining, cg, j, &mut sources);
-                }
-                if let Some(missing) = remaining.first() {
-                    return Err(NestingError {
-                        fine_patch: i,
-                        missing: *missing,
-                    });
-                }
-                out.push(Region { fine, coarse, sources });
-            }
-            planned.push(out);
-        }
+        let planned = regions
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, list)| {
+                list.into_iter()
+                    .map(|fine| {
+                        let coarse = fine.coarsen(ratio, dim).grow(one);
+                        let mut sources = Vec::new();
+                        let mut remaining = vec![coarse];
+                        for (j, cb) in coarse_boxes.iter().enumerate() {
+                            take(&mut remaining, cb, j, &mut sources);
+                        }
+                        for (j, cg) in coarse_grown.iter().enumerate() {
+                            take(&mut remaining, cg, j, &mut sources);
+                        }
+                        match remaining.first() {
+                            Some(missing) => Err(NestingError {
+                                fine_patch: i,
+                                missing: *missing,
+                            }),
+                            None => Ok(Region { fine, coarse, sources }),
+                        }
+                    })
+                    .collect::<Result<Vec<Region>, NestingError>>()
+            })
+            .collect::<Result<Vec<Vec<Region>>, NestingError>>()?;
         Ok(CoarseFinePlan {
             regions: planned,
             ratio,

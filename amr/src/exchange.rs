@@ -27,7 +27,7 @@ impl ExchangePlan {
     pub fn new(boxes: &[IndexBox], ghost: IntVect, geom: &Geometry) -> Self {
         let shifts = periodic_shifts(geom);
         let copies = boxes
-            .iter()
+            .par_iter()
             .enumerate()
             .map(|(dst, dst_box)| {
                 let grown = dst_box.grow(ghost);

@@ -12,6 +12,7 @@ use crate::exchange::periodic_shifts;
 use crate::geometry::{Geometry, IndexBox, IntVect};
 use crate::patch::Patch;
 use crate::physics::FaceFluxes;
+use rayon::prelude::*;
 
 /// One coarse face on the boundary of a fine patch.
 #[derive(Clone, Debug)]
@@ -75,45 +76,50 @@ impl FluxRegister {
             }
             Some(q)
         };
-        let mut faces = Vec::new();
-        for (fp, fc) in fine_coarsened.iter().enumerate() {
-            for axis in 0..dim {
-                for (sign, face_index) in [(-1.0, fc.lo[axis]), (1.0, fc.hi[axis] + 1)] {
-                    let mut slab = *fc;
-                    slab.lo[axis] = face_index;
-                    slab.hi[axis] = face_index;
-                    for face in slab.cells() {
-                        let mut inside = face;
-                        let mut outside = face;
-                        if sign > 0.0 {
-                            inside[axis] -= 1;
-                        } else {
-                            outside[axis] -= 1;
+        let faces: Vec<Face> = fine_coarsened
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(fp, fc)| {
+                let mut faces = Vec::new();
+                for axis in 0..dim {
+                    for (sign, face_index) in [(-1.0, fc.lo[axis]), (1.0, fc.hi[axis] + 1)] {
+                        let mut slab = *fc;
+                        slab.lo[axis] = face_index;
+                        slab.hi[axis] = face_index;
+                        for face in slab.cells() {
+                            let mut inside = face;
+                            let mut outside = face;
+                            if sign > 0.0 {
+                                inside[axis] -= 1;
+                            } else {
+                                outside[axis] -= 1;
+                            }
+                            let inside_patch = owner(inside).expect("fine patches lie inside the coarse level");
+                            let target = wrap(outside).filter(|o| !covered(*o)).map(|o| {
+                                (
+                                    owner(o).expect("proper nesting: the cell outside a fine patch is a coarse cell"),
+                                    o,
+                                )
+                            });
+                            let mut fine_face = face;
+                            for d in 0..dim {
+                                fine_face[d] = face[d] * ratio;
+                            }
+                            faces.push(Face {
+                                axis,
+                                sign,
+                                face,
+                                inside_patch,
+                                fine_patch: fp,
+                                fine_face,
+                                target,
+                            });
                         }
-                        let inside_patch = owner(inside).expect("fine patches lie inside the coarse level");
-                        let target = wrap(outside).filter(|o| !covered(*o)).map(|o| {
-                            (
-                                owner(o).expect("proper nesting: the cell outside a fine patch is a coarse cell"),
-                                o,
-                            )
-                        });
-                        let mut fine_face = face;
-                        for d in 0..dim {
-                            fine_face[d] = face[d] * ratio;
-                        }
-                        faces.push(Face {
-                            axis,
-                            sign,
-                            face,
-                            inside_patch,
-                            fine_patch: fp,
-                            fine_face,
-                            target,
-                        });
                     }
                 }
-            }
-        }
+                faces
+            })
+            .collect();
         let delta = vec![0.0; faces.len() * conserved.len()];
         FluxRegister {
             faces,
@@ -132,26 +138,26 @@ impl FluxRegister {
     /// Subtracts the coarse level's step-integrated fluxes (`sums[j]` of coarse patch
     /// `j`, whose valid boxes are `coarse_boxes`).
     pub fn add_coarse(&mut self, sums: &[&FaceFluxes], coarse_boxes: &[IndexBox]) {
-        let nc = self.conserved.len();
-        for (f, face) in self.faces.iter().enumerate() {
+        let conserved = &self.conserved;
+        faces_and_deltas(&self.faces, &mut self.delta, conserved.len()).for_each(|(face, delta)| {
             let lo = coarse_boxes[face.inside_patch].lo;
             let a = &sums[face.inside_patch].axes[face.axis];
             let (i, j, k) = local(face.face, lo);
-            for (n, &c) in self.conserved.iter().enumerate() {
-                self.delta[f * nc + n] -= a[[c, k, j, i]];
+            for (d, &c) in delta.iter_mut().zip(conserved) {
+                *d -= a[[c, k, j, i]];
             }
-        }
+        });
     }
 
     /// Adds a fine step's integrated fluxes (`sums[i]` of fine patch `i`), averaged over
     /// the fine faces under each coarse face.
     pub fn add_fine(&mut self, sums: &[&FaceFluxes], fine_boxes: &[IndexBox]) {
-        let nc = self.conserved.len();
         let dim = self.dim;
         let r = self.ratio;
         let subfaces = r.pow(dim as u32 - 1);
         let weight = 1.0 / subfaces as f64;
-        for (f, face) in self.faces.iter().enumerate() {
+        let conserved = &self.conserved;
+        faces_and_deltas(&self.faces, &mut self.delta, conserved.len()).for_each(|(face, delta)| {
             let lo = fine_boxes[face.fine_patch].lo;
             let a = &sums[face.fine_patch].axes[face.axis];
             for s in 0..subfaces {
@@ -163,11 +169,11 @@ impl FluxRegister {
                     rest /= r;
                 }
                 let (i, j, k) = local(p, lo);
-                for (n, &c) in self.conserved.iter().enumerate() {
-                    self.delta[f * nc + n] += weight * a[[c, k, j, i]];
+                for (d, &c) in delta.iter_mut().zip(conserved) {
+                    *d += weight * a[[c, k, j, i]];
                 }
             }
-        }
+        });
     }
 
     /// Applies the corrections to the coarse cells outside the fine patches.
@@ -183,6 +189,16 @@ impl FluxRegister {
             }
         }
     }
+}
+
+/// Every face with its deltas (`nc` each), in parallel: faces are independent, so the
+/// sums do not depend on the thread count.
+fn faces_and_deltas<'a>(
+    faces: &'a [Face],
+    delta: &'a mut [f64],
+    nc: usize,
+) -> impl IndexedParallelIterator<Item = (&'a Face, &'a mut [f64])> {
+    faces.par_iter().zip(delta.par_chunks_mut(nc.max(1))).with_min_len(256)
 }
 
 /// `(i, j, k)` of face or cell `p` relative to a box's low corner.
