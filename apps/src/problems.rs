@@ -1,32 +1,85 @@
 //! Problem setups: turn a deck into the geometry, physics module, boundary conditions
 //! and initial data of a run.
 
-use crate::deck::{BoundaryDeck, Deck, InitialDeck, PhysicsDeck, ShapeDeck, StateDeck, TimedState};
+use crate::deck::{BoundaryDeck, Deck, InitialDeck, MaterialDeck, PhysicsDeck, ShapeDeck, StateDeck, TimedState};
 use amr::boundary::{Boundaries, BoundaryCondition};
 use amr::level::Level;
+use amr::physics::PhysicsModule;
 use amr::Geometry;
 use physics::euler::eos::StiffenedGas;
 use physics::euler::{Euler, Primitive};
+use physics::solid::Solid;
 use rayon::prelude::*;
 use std::sync::Arc;
 
 /// The conserved state at a point.
 pub type InitialState = Arc<dyn Fn([f64; 3]) -> Vec<f64> + Send + Sync>;
 
+/// The physics module a deck asks for.
+#[derive(Clone, Debug)]
+pub enum Physics {
+    Euler(Euler),
+    Solid(Box<Solid>),
+}
+
+impl Physics {
+    /// The module as the framework sees it.
+    pub fn module(&self) -> &dyn PhysicsModule {
+        match self {
+            Physics::Euler(e) => e,
+            Physics::Solid(s) => s.as_ref(),
+        }
+    }
+
+    /// The solid module, if the deck runs one.
+    pub fn solid(&self) -> Option<&Solid> {
+        match self {
+            Physics::Solid(s) => Some(s.as_ref()),
+            Physics::Euler(_) => None,
+        }
+    }
+
+    /// The map from primitive states of material `material` to conserved states.
+    fn converter(&self, deck: &Deck, material: &str) -> Converter {
+        match self {
+            Physics::Euler(e) => {
+                let (e, gas) = (e.clone(), gas(deck, material));
+                Arc::new(move |w| e.conserved(w, &gas))
+            }
+            Physics::Solid(s) => {
+                let s = s.clone();
+                Arc::new(move |w| s.conserved(w.rho, w.velocity, w.p))
+            }
+        }
+    }
+}
+
+/// Primitive to conserved state of one material.
+type Converter = Arc<dyn Fn(&Primitive) -> Vec<f64> + Send + Sync>;
+
 /// Everything a run needs from the deck besides numerical parameters.
 pub struct Setup {
     pub geometry: Geometry,
-    pub physics: Euler,
+    pub physics: Physics,
     pub boundaries: Boundaries,
     pub initial: InitialState,
 }
 
-/// Builds the setup of a validated deck.
+/// Builds the setup of a validated deck (whose solid material has been loaded).
 pub fn setup(deck: &Deck) -> Setup {
     let dim = deck.dim();
-    let PhysicsDeck::Euler { materials } = &deck.physics;
-    let mats: Vec<StiffenedGas> = materials.values().copied().collect();
-    let physics = Euler::new(dim, &mats);
+    let physics = match &deck.physics {
+        PhysicsDeck::Euler { materials } => {
+            let mats: Vec<StiffenedGas> = materials.values().copied().collect();
+            Physics::Euler(Euler::new(dim, &mats))
+        }
+        PhysicsDeck::Solid { material } => {
+            let MaterialDeck::Inline(m) = material else {
+                panic!("a parsed deck holds its solid material, not a file name");
+            };
+            Physics::Solid(Box::new(Solid::new(dim, (**m).clone())))
+        }
+    };
     let mut cells = [1; 3];
     let mut lo = [0.0; 3];
     let mut hi = [1.0; 3];
@@ -53,9 +106,12 @@ pub fn setup(deck: &Deck) -> Setup {
     }
 }
 
-fn material(deck: &Deck, name: &str) -> StiffenedGas {
-    let PhysicsDeck::Euler { materials } = &deck.physics;
-    materials[name]
+/// The stiffened gas `name` of an Euler deck.
+fn gas(deck: &Deck, name: &str) -> StiffenedGas {
+    match &deck.physics {
+        PhysicsDeck::Euler { materials } => materials[name],
+        PhysicsDeck::Solid { .. } => unreachable!("only Euler decks have gases"),
+    }
 }
 
 fn primitive(s: &StateDeck) -> Primitive {
@@ -68,26 +124,56 @@ fn primitive(s: &StateDeck) -> Primitive {
     }
 }
 
-fn conserved(deck: &Deck, physics: &Euler, s: &StateDeck) -> Vec<f64> {
-    physics.conserved(&primitive(s), &material(deck, &s.material))
+fn conserved(deck: &Deck, physics: &Physics, s: &StateDeck) -> Vec<f64> {
+    physics.converter(deck, &s.material)(&primitive(s))
 }
 
-fn boundary(deck: &Deck, physics: &Euler, bc: &BoundaryDeck) -> BoundaryCondition {
+fn boundary(deck: &Deck, physics: &Physics, bc: &BoundaryDeck) -> BoundaryCondition {
     match bc {
         BoundaryDeck::Outflow => BoundaryCondition::Outflow,
         BoundaryDeck::Reflecting => BoundaryCondition::Reflecting,
         BoundaryDeck::Periodic => BoundaryCondition::Periodic,
-        BoundaryDeck::Inflow(points) => {
-            let points: Vec<(f64, Primitive, StiffenedGas, Vec<f64>)> = points
-                .iter()
-                .map(|p: &TimedState| {
-                    let m = material(deck, &p.state.material);
-                    (p.time, primitive(&p.state), m, conserved(deck, physics, &p.state))
-                })
-                .collect();
-            let physics = physics.clone();
-            BoundaryCondition::Prescribed(Arc::new(move |t, _x| inflow_at(&physics, &points, t)))
-        }
+        BoundaryDeck::Inflow(points) => match physics {
+            Physics::Euler(euler) => {
+                let points: Vec<(f64, Primitive, StiffenedGas, Vec<f64>)> = points
+                    .iter()
+                    .map(|p: &TimedState| {
+                        let m = gas(deck, &p.state.material);
+                        (p.time, primitive(&p.state), m, conserved(deck, physics, &p.state))
+                    })
+                    .collect();
+                let euler = euler.clone();
+                BoundaryCondition::Prescribed(Arc::new(move |t, _x| inflow_at(&euler, &points, t)))
+            }
+            Physics::Solid(solid) => {
+                let points: Vec<(f64, Primitive)> = points.iter().map(|p| (p.time, primitive(&p.state))).collect();
+                let solid = solid.clone();
+                BoundaryCondition::Prescribed(Arc::new(move |t, _x| {
+                    let w = interpolate_primitive(&points, t);
+                    solid.conserved(w.rho, w.velocity, w.p)
+                }))
+            }
+        },
+    }
+}
+
+/// Density, velocity and pressure at time `t`, linear between the listed times and
+/// constant outside them (a solid's inflow: one material, no mixture to interpolate).
+fn interpolate_primitive(points: &[(f64, Primitive)], t: f64) -> Primitive {
+    let n = points.partition_point(|p| p.0 <= t);
+    if n == 0 {
+        return points[0].1;
+    }
+    if n == points.len() {
+        return points[n - 1].1;
+    }
+    let ((ta, a), (tb, b)) = (points[n - 1], points[n]);
+    let s = (t - ta) / (tb - ta);
+    let mix = |x: f64, y: f64| x + s * (y - x);
+    Primitive {
+        rho: mix(a.rho, b.rho),
+        velocity: [0, 1, 2].map(|d| mix(a.velocity[d], b.velocity[d])),
+        p: mix(a.p, b.p),
     }
 }
 
@@ -135,15 +221,14 @@ fn inside(shape: &ShapeDeck, x: [f64; 3], dim: usize) -> bool {
     }
 }
 
-fn initial_state(deck: &Deck, physics: &Euler, geom: &Geometry) -> InitialState {
+fn initial_state(deck: &Deck, physics: &Physics, geom: &Geometry) -> InitialState {
     let dim = deck.dim();
-    let physics = physics.clone();
     match deck.initial.clone() {
         InitialDeck::Regions { background, regions } => {
-            let bg = conserved(deck, &physics, &background);
+            let bg = conserved(deck, physics, &background);
             let painted: Vec<(ShapeDeck, Vec<f64>)> = regions
                 .iter()
-                .map(|r| (r.shape.clone(), conserved(deck, &physics, &r.state)))
+                .map(|r| (r.shape.clone(), conserved(deck, physics, &r.state)))
                 .collect();
             Arc::new(move |x| {
                 painted
@@ -154,12 +239,12 @@ fn initial_state(deck: &Deck, physics: &Euler, geom: &Geometry) -> InitialState 
             })
         }
         InitialDeck::EntropyWave { base, amplitude, axis } => {
-            let m = material(deck, &base.material);
+            let to_conserved = physics.converter(deck, &base.material);
             let w0 = primitive(&base);
             let (lo, len) = (geom.prob_lo[axis], geom.prob_hi[axis] - geom.prob_lo[axis]);
             Arc::new(move |x| {
                 let rho = w0.rho + amplitude * (2.0 * std::f64::consts::PI * (x[axis] - lo) / len).sin();
-                physics.conserved(&Primitive { rho, ..w0 }, &m)
+                to_conserved(&Primitive { rho, ..w0 })
             })
         }
         InitialDeck::ShearLayer {
@@ -170,7 +255,7 @@ fn initial_state(deck: &Deck, physics: &Euler, geom: &Geometry) -> InitialState 
             thickness,
             perturbation,
         } => {
-            let m = material(deck, &inner.material);
+            let to_conserved = physics.converter(deck, &inner.material);
             let (wi, wo) = (primitive(&inner), primitive(&outer));
             let (ylo, ly) = (geom.prob_lo[1], geom.prob_hi[1] - geom.prob_lo[1]);
             let (xlo, lx) = (geom.prob_lo[0], geom.prob_hi[0] - geom.prob_lo[0]);
@@ -185,7 +270,7 @@ fn initial_state(deck: &Deck, physics: &Euler, geom: &Geometry) -> InitialState 
                     velocity: [speed * (2.0 * s - 1.0), perturbation * kx.sin(), 0.0],
                     p: mix(wi.p, wo.p),
                 };
-                physics.conserved(&w, &m)
+                to_conserved(&w)
             })
         }
     }

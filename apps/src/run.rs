@@ -1,7 +1,7 @@
 //! The driver of `amr run`: set up, step the hierarchy to the final time, write output.
 
 use crate::deck::{load_deck, Deck, DeckError};
-use crate::problems::{initialize, setup, Setup};
+use crate::problems::{initialize, setup, Physics, Setup};
 use crate::progress::Progress;
 use crate::summary::{CellUpdates, RunSummary, WallSeconds};
 use amr::cluster::RegridParams;
@@ -10,7 +10,6 @@ use amr::level::Level;
 use amr::physics::PhysicsModule;
 use amr::plotfile::{write_plotfile, PlotLevel, PlotMeta};
 use ndarray::Array4;
-use physics::euler::Euler;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -63,7 +62,7 @@ pub enum RunError {
 pub struct RunOutcome {
     pub deck: Deck,
     pub summary: RunSummary,
-    pub physics: Euler,
+    pub physics: Physics,
     /// The final state, one level per entry (level 0 first).
     pub levels: Vec<Level>,
     /// With `record_integrals`: integrals of every component over the composite grid
@@ -83,9 +82,10 @@ impl RunOutcome {
 pub fn run_file(path: &Path, options: &RunOptions) -> Result<RunOutcome, RunError> {
     let (deck, resolved) = load_deck(path, &options.overrides).map_err(Box::new)?;
     let physics = setup(&deck).physics;
-    check_criteria(&deck, &physics).map_err(|(field, reason)| {
+    check_criteria(&deck, physics.module()).map_err(|(field, reason)| {
         RunError::Deck(Box::new(DeckError::Invalid {
             path: path.to_path_buf(),
+            line: None,
             field,
             reason,
         }))
@@ -102,7 +102,7 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 
 /// Checks that every criterion reads fields and physics criteria the module has; a
 /// refusal names the criterion's field path and says why.
-fn check_criteria(deck: &Deck, physics: &Euler) -> Result<(), (String, String)> {
+fn check_criteria(deck: &Deck, physics: &dyn PhysicsModule) -> Result<(), (String, String)> {
     let fields = physics.plot_fields();
     let known = physics.criteria();
     for (index, c) in deck.amr.criteria.iter().enumerate() {
@@ -177,7 +177,7 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
     let (mut h, mut step, mut next_plot_time) = match restart {
         None => {
             let init = |level: &mut Level| initialize(level, &initial);
-            let h = Hierarchy::new(geometry, params, &physics, boundaries, &init)
+            let h = Hierarchy::new(geometry, params, physics.module(), boundaries, &init)
                 .map_err(|e| RunError::Setup(Box::new(e)))?;
             (
                 h,
@@ -186,7 +186,7 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
             )
         }
         Some((path, (chk, old_deck))) => {
-            let mut h = Hierarchy::from_state(geometry, params, &physics, boundaries, chk.hierarchy)
+            let mut h = Hierarchy::from_state(geometry, params, physics.module(), boundaries, chk.hierarchy)
                 .map_err(|e| RunError::Setup(Box::new(e)))?;
             if old_deck.amr != deck.amr {
                 // New refinement settings take effect at once.
@@ -221,7 +221,7 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
     let mut plotfiles = Vec::new();
     let write = |h: &mut Hierarchy, plotfiles: &mut Vec<PathBuf>| -> Result<PathBuf, RunError> {
         let t0 = Instant::now();
-        let path = writer.write(h, &physics)?;
+        let path = writer.write(h, physics.module())?;
         io_time.set(io_time.get() + t0.elapsed());
         plotfiles.push(path.clone());
         Ok(path)
@@ -381,7 +381,7 @@ struct PlotWriter<'a> {
 }
 
 impl PlotWriter<'_> {
-    fn write(&self, h: &mut Hierarchy, physics: &Euler) -> Result<PathBuf, RunError> {
+    fn write(&self, h: &mut Hierarchy, physics: &dyn PhysicsModule) -> Result<PathBuf, RunError> {
         let mut names = physics.plot_fields();
         let nphys = names.len();
         let time = h.time();

@@ -4,7 +4,8 @@
 //! Comparisons are written `!(x > 0.0)` on purpose: they also refuse NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::deck::{BoundaryDeck, Deck, InitialDeck, PhysicsDeck, ShapeDeck, StateDeck};
+use crate::deck::{BoundaryDeck, Deck, InitialDeck, MaterialDeck, PhysicsDeck, ShapeDeck, StateDeck};
+use physics::materials::eos::Eos;
 
 type Refusal = (String, String);
 
@@ -65,18 +66,7 @@ pub fn validate(deck: &Deck) -> Result<(), Refusal> {
             return refuse("time.fixed_dt", "must be positive and finite");
         }
     }
-    let PhysicsDeck::Euler { materials } = &deck.physics;
-    if materials.is_empty() {
-        return refuse("physics.materials", "lists no material");
-    }
-    for (name, m) in materials {
-        if !(m.gamma > 1.0 && m.gamma.is_finite()) {
-            return refuse(format!("physics.materials.{name}.gamma"), "must be greater than 1");
-        }
-        if !(m.p_inf >= 0.0 && m.p_inf.is_finite()) {
-            return refuse(format!("physics.materials.{name}.p_inf"), "must be zero or positive");
-        }
-    }
+    validate_physics(&deck.physics)?;
     validate_initial(deck, dim)?;
     let o = &deck.output;
     if o.plot_every_steps == Some(0) {
@@ -104,6 +94,31 @@ pub fn validate(deck: &Deck) -> Result<(), Refusal> {
         }
     }
     Ok(())
+}
+
+fn validate_physics(physics: &PhysicsDeck) -> Result<(), Refusal> {
+    match physics {
+        PhysicsDeck::Euler { materials } => {
+            if materials.is_empty() {
+                return refuse("physics.materials", "lists no material");
+            }
+            for (name, m) in materials {
+                if !(m.gamma > 1.0 && m.gamma.is_finite()) {
+                    return refuse(format!("physics.materials.{name}.gamma"), "must be greater than 1");
+                }
+                if !(m.p_inf >= 0.0 && m.p_inf.is_finite()) {
+                    return refuse(format!("physics.materials.{name}.p_inf"), "must be zero or positive");
+                }
+            }
+            Ok(())
+        }
+        PhysicsDeck::Solid { material } => match material {
+            MaterialDeck::Inline(m) => m
+                .validate()
+                .map_err(|e| (format!("physics.material.{}", e.field), e.reason)),
+            MaterialDeck::File(name) => refuse("physics.material", format!("`{name}` has not been loaded")),
+        },
+    }
 }
 
 fn validate_refinement(deck: &Deck) -> Result<(), Refusal> {
@@ -265,30 +280,11 @@ fn validate_initial(deck: &Deck, dim: usize) -> Result<(), Refusal> {
 }
 
 fn validate_state(deck: &Deck, dim: usize, s: &StateDeck, field: &str) -> Result<(), Refusal> {
-    let PhysicsDeck::Euler { materials } = &deck.physics;
-    let Some(m) = materials.get(&s.material) else {
-        let known: Vec<&String> = materials.keys().collect();
-        return refuse(
-            format!("{field}.material"),
-            format!("`{}` is not among physics.materials {known:?}", s.material),
-        );
-    };
     if !(s.density > 0.0 && s.density.is_finite()) {
         return refuse(
             format!("{field}.density"),
             format!("is {}; density must be positive", s.density),
         );
-    }
-    if !(s.pressure + m.p_inf > 0.0 && s.pressure.is_finite()) {
-        let why = if m.p_inf == 0.0 {
-            format!("is {}; pressure must be positive", s.pressure)
-        } else {
-            format!(
-                "is {}; it must exceed -p_inf = {} of `{}`",
-                s.pressure, -m.p_inf, s.material
-            )
-        };
-        return refuse(format!("{field}.pressure"), why);
     }
     if s.velocity.len() != dim {
         return refuse(
@@ -298,6 +294,56 @@ fn validate_state(deck: &Deck, dim: usize, s: &StateDeck, field: &str) -> Result
     }
     if s.velocity.iter().any(|v| !v.is_finite()) {
         return refuse(format!("{field}.velocity"), "must be finite");
+    }
+    match &deck.physics {
+        PhysicsDeck::Euler { materials } => {
+            let Some(m) = materials.get(&s.material) else {
+                let known: Vec<&String> = materials.keys().collect();
+                return refuse(
+                    format!("{field}.material"),
+                    format!("`{}` is not among physics.materials {known:?}", s.material),
+                );
+            };
+            if !(s.pressure + m.p_inf > 0.0 && s.pressure.is_finite()) {
+                let why = if m.p_inf == 0.0 {
+                    format!("is {}; pressure must be positive", s.pressure)
+                } else {
+                    format!(
+                        "is {}; it must exceed -p_inf = {} of `{}`",
+                        s.pressure, -m.p_inf, s.material
+                    )
+                };
+                return refuse(format!("{field}.pressure"), why);
+            }
+        }
+        PhysicsDeck::Solid { material } => {
+            let MaterialDeck::Inline(m) = material else {
+                return refuse("physics.material", "has not been loaded");
+            };
+            if s.material != m.name {
+                return refuse(
+                    format!("{field}.material"),
+                    format!(
+                        "`{}` is not the solid's material, whose name is `{}`",
+                        s.material, m.name
+                    ),
+                );
+            }
+            // The state must be one the solver can start from: a finite energy and a
+            // positive squared longitudinal sound speed.
+            let e = m.eos.energy(s.density, s.pressure);
+            let c2 = m.eos.sound_speed_squared(s.density, e);
+            let g = m.strength.as_ref().map_or(0.0, |st| st.shear_modulus_at(s.pressure));
+            if !(s.pressure.is_finite() && e.is_finite() && c2 + 4.0 * g / (3.0 * s.density) > 0.0) {
+                return refuse(
+                    format!("{field}.pressure"),
+                    format!(
+                        "is {}; `{}` has no sound speed at this density and pressure (tension beyond its limit)",
+                        s.pressure, m.name
+                    ),
+                );
+            }
+        }
     }
     Ok(())
 }

@@ -3,3 +3,4 @@
 
 pub mod euler;
 pub mod materials;
+pub mod solid;

@@ -67,6 +67,23 @@ pub fn run_text(name: &str, text: &str) -> RunOutcome {
 /// The composite grid of a 1-D hierarchy: every cell no finer level covers, as
 /// `(x_lo, x_hi, component c)`, in increasing x.
 pub fn composite_1d(levels: &[Level], c: usize) -> Vec<(f64, f64, f64)> {
+    let mut out: Vec<(f64, f64, f64)> = uncovered_1d(levels)
+        .into_iter()
+        .map(|(l, q, x0, x1)| {
+            let p = levels[l]
+                .patches
+                .iter()
+                .find(|p| p.valid.contains(q))
+                .expect("a valid cell");
+            (x0, x1, p.get(c, q))
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+/// Every cell of a 1-D hierarchy that no finer level covers: level, cell, x_lo, x_hi.
+fn uncovered_1d(levels: &[Level]) -> Vec<(usize, amr::IntVect, f64, f64)> {
     let mut out = Vec::new();
     for (l, level) in levels.iter().enumerate() {
         let dx = level.geom.dx()[0];
@@ -75,16 +92,49 @@ pub fn composite_1d(levels: &[Level], c: usize) -> Vec<(f64, f64, f64)> {
             let ratio = f.geom.domain.size()[0] / level.geom.domain.size()[0];
             f.boxes().iter().map(|b| b.coarsen(ratio, 1)).collect()
         });
-        for p in &level.patches {
-            for q in p.valid.cells() {
-                if finer.iter().any(|b| b.contains(q)) {
-                    continue;
-                }
+        for q in level.boxes().iter().flat_map(|b| b.cells()) {
+            if !finer.iter().any(|b| b.contains(q)) {
                 let x0 = lo + q[0] as f64 * dx;
-                out.push((x0, x0 + dx, p.get(c, q)));
+                out.push((l, q, x0, x0 + dx));
             }
         }
     }
+    out
+}
+
+/// Plot field `name` of every cell of a level, ordered by cell index (x fastest).
+pub fn plot_field(outcome: &RunOutcome, level: usize, name: &str) -> Vec<f64> {
+    let physics = outcome.physics.module();
+    let names = physics.plot_fields();
+    let index = names
+        .iter()
+        .position(|n| n == name)
+        .unwrap_or_else(|| panic!("no plot field `{name}`; there are {names:?}"));
+    let level = &outcome.levels[level];
+    let domain = level.geom.domain;
+    let mut out = vec![f64::NAN; domain.num_cells() as usize];
+    for p in &level.patches {
+        let s = p.valid.size();
+        let mut fields = ndarray::Array4::zeros((names.len(), s[2] as usize, s[1] as usize, s[0] as usize));
+        physics.derive_plot_fields(p, &p.valid, &mut fields);
+        for q in p.valid.cells() {
+            let (i, j, k) = (q[0] - p.valid.lo[0], q[1] - p.valid.lo[1], q[2] - p.valid.lo[2]);
+            out[domain.offset(q)] = fields[[index, k as usize, j as usize, i as usize]];
+        }
+    }
+    out
+}
+
+/// Plot field `name` on the composite grid of a 1-D hierarchy, as
+/// `(x_lo, x_hi, value)` in increasing x (see [`composite_1d`]).
+pub fn composite_field_1d(outcome: &RunOutcome, name: &str) -> Vec<(f64, f64, f64)> {
+    let values: Vec<Vec<f64>> = (0..outcome.levels.len())
+        .map(|l| plot_field(outcome, l, name))
+        .collect();
+    let mut out: Vec<(f64, f64, f64)> = uncovered_1d(&outcome.levels)
+        .into_iter()
+        .map(|(l, q, x0, x1)| (x0, x1, values[l][outcome.levels[l].geom.domain.offset(q)]))
+        .collect();
     out.sort_by(|a, b| a.0.total_cmp(&b.0));
     out
 }

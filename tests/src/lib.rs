@@ -1,2 +1,3 @@
+pub mod elastoplastic;
 pub mod exact_riemann;
 pub mod harness;

@@ -15,10 +15,10 @@
 use super::eos::sound_speed_sq;
 use super::hllc::hllc;
 use super::layout::{ALPHA, BETA, NSLOT, P, RHO, UN, UT1};
-use super::weno::wenoz5;
+use super::weno::{reconstruct_plain, weno_left, weno_right};
 
 /// Ghost cells the stencil needs on each side of a line.
-pub const GHOST: usize = 3;
+pub const GHOST: usize = crate::euler::weno::STENCIL_GHOST;
 
 /// Work arrays for one line, reused from line to line.
 #[derive(Default)]
@@ -132,28 +132,6 @@ impl Line {
             ru[f] = (r5 - r1) * inv_2z;
             rr[f] = r2 + rp[f] * inv_c2;
         }
-    }
-}
-
-/// The value at the middle face of a six-cell stencil from the left-biased cells.
-#[inline(always)]
-fn weno_left(a: &[f64; 6]) -> f64 {
-    wenoz5(a[0], a[1], a[2], a[3], a[4])
-}
-
-/// The value at the middle face of a six-cell stencil from the right-biased cells.
-#[inline(always)]
-fn weno_right(a: &[f64; 6]) -> f64 {
-    wenoz5(a[5], a[4], a[3], a[2], a[1])
-}
-
-/// Component-wise WENO-Z of a quantity that is its own characteristic variable.
-fn reconstruct_plain(v: &[f64], left: &mut [f64], right: &mut [f64], nf: usize) {
-    let v = &v[..nf + 2 * GHOST - 1];
-    let (left, right) = (&mut left[..nf], &mut right[..nf]);
-    for f in 0..nf {
-        left[f] = wenoz5(v[f], v[f + 1], v[f + 2], v[f + 3], v[f + 4]);
-        right[f] = wenoz5(v[f + 5], v[f + 4], v[f + 3], v[f + 2], v[f + 1]);
     }
 }
 

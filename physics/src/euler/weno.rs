@@ -34,6 +34,31 @@ pub fn wenoz5(v0: f64, v1: f64, v2: f64, v3: f64, v4: f64) -> f64 {
     (a0 * q0 + a1 * q1 + a2 * q2) / (a0 + a1 + a2)
 }
 
+/// Cells a face's WENO-5 stencil reaches on each side (the ghost width of a sweep).
+pub const STENCIL_GHOST: usize = 3;
+
+/// The value at the middle face of a six-cell stencil from the left-biased cells.
+#[inline(always)]
+pub fn weno_left(a: &[f64; 6]) -> f64 {
+    wenoz5(a[0], a[1], a[2], a[3], a[4])
+}
+
+/// The value at the middle face of a six-cell stencil from the right-biased cells.
+#[inline(always)]
+pub fn weno_right(a: &[f64; 6]) -> f64 {
+    wenoz5(a[5], a[4], a[3], a[2], a[1])
+}
+
+/// Component-wise WENO-Z of a quantity that is its own characteristic variable.
+pub fn reconstruct_plain(v: &[f64], left: &mut [f64], right: &mut [f64], nf: usize) {
+    let v = &v[..nf + 2 * STENCIL_GHOST - 1];
+    let (left, right) = (&mut left[..nf], &mut right[..nf]);
+    for f in 0..nf {
+        left[f] = wenoz5(v[f], v[f + 1], v[f + 2], v[f + 3], v[f + 4]);
+        right[f] = wenoz5(v[f + 5], v[f + 4], v[f + 3], v[f + 2], v[f + 1]);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

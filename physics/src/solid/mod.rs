@@ -1,0 +1,234 @@
+//! Elastoplastic solid dynamics of one material (Eulerian, hypo-elastic, J2 plasticity).
+//!
+//! The equations are those of the flyer-impact paper's SI 1: mass, momentum and total
+//! energy with the deviatoric stress (eqs. S1.1-S1.3, no reaction or conduction here),
+//! the deviatoric stress in conservative form with the Jaumann terms (eq. S1.4), and
+//! the plastic and elastic athermal energies (eqs. S1.9-S1.10) that, with the EOS's
+//! cold energy, give the temperature of eq. S1.5. In conservative form
+//!
+//! ```text
+//! d(rho)/dt     + div(rho u)                      = 0
+//! d(rho u)/dt   + div(rho u u + p I - S)          = 0
+//! d(rho E)/dt   + div((rho E + p) u - S u)        = 0
+//! d(rho S)/dt   + div(rho S u)                    = rho (Omega S - S Omega) + 2 rho G D^d
+//! d(rho eps)/dt + div(rho eps u)                  = 0            (+ plastic return)
+//! d(rho e_pl)/dt + div(rho e_pl u)                = 0            (+ (1 - beta) S_vM d eps)
+//! d(rho e_el)/dt + div(rho e_el u)                = S : D^d      (- S_vM d eps)
+//! ```
+//!
+//! Space: finite volumes, dimension by dimension, WENO-Z on characteristic variables
+//! ([`sweep`]) and an HLLC solver that carries the deviatoric stress ([`hllc`]). The
+//! stress sources use the face velocities of the Riemann solutions: their dominant
+//! part `2 rho0 G0 D^d` as fluxes (so refluxing keeps coarse-fine faces consistent),
+//! the rest with cell-centred velocity gradients ([`sources`]). Time: the framework's
+//! SSP-RK3; after every stage the plastic corrector of the paper's two-step split
+//! (elastic predictor, then radial return onto the yield surface, melting to an
+//! inviscid liquid) runs through [`amr::physics::PhysicsModule::correct_state`]
+//! ([`plasticity`]). EOS, shear modulus, yield stress, melt rule and temperature all
+//! come from the material library ([`crate::materials`]).
+//!
+//! Boundaries: `Reflecting` is a rigid free-slip wall (normal velocity and shear
+//! stresses odd, normal stresses even); a moving piston is such a wall in the piston's
+//! frame.
+//!
+//! State components ([`layout`]): `density`, the momenta, `total_energy`, the stored
+//! `rho_dev_stress_*` components, `rho_plastic_strain`, `rho_plastic_energy`,
+//! `rho_elastic_energy` and the (not transported) `plastic_strain_rate` of the last
+//! correction.
+
+pub mod fields;
+pub mod hllc;
+pub mod layout;
+mod operator;
+pub mod plasticity;
+pub mod sources;
+pub mod state;
+pub mod sweep;
+
+use crate::materials::eos::Eos;
+use crate::materials::strength::{Melt, Strength, YieldModel};
+use crate::materials::Material;
+use amr::component::ComponentInfo;
+use amr::patch::Patch;
+use amr::physics::{BadCell, FaceFluxes, PatchGeometry, PhysicsModule};
+use hllc::FaceState;
+use layout::{stress_pairs, Layout, NSLOT, P, RHO};
+use ndarray::Array4;
+use state::CellState;
+
+const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
+
+/// The solid-dynamics module for one material.
+#[derive(Clone, Debug)]
+pub struct Solid {
+    layout: Layout,
+    material: Material,
+    components: Vec<ComponentInfo>,
+    /// Whether the plastic corrector needs the temperature (a melt rule or a
+    /// temperature-dependent yield stress); otherwise it skips computing it.
+    thermal_strength: bool,
+    /// `K0 = rho0 G(p0)` of the ambient state: the part of `rho G` whose stress source
+    /// is written as fluxes (see [`sweep`]).
+    reference_stiffness: f64,
+}
+
+impl Solid {
+    /// A module for `dim` dimensions of `material` (a validated material).
+    pub fn new(dim: usize, material: Material) -> Self {
+        assert!((1..=3).contains(&dim));
+        let layout = Layout::new(dim);
+        let mut components = vec![ComponentInfo::conserved_scalar("density")];
+        for (d, axis) in AXIS_NAMES.iter().enumerate().take(dim) {
+            components.push(ComponentInfo::conserved_vector_component(
+                &format!("{axis}_momentum"),
+                d,
+            ));
+        }
+        components.push(ComponentInfo::conserved_scalar("total_energy"));
+        for &(i, j) in stress_pairs(dim) {
+            // S_ij changes sign in a mirror across a wall normal to i or to j, unless
+            // i = j: shear stresses are odd, normal stresses even.
+            let mut info =
+                ComponentInfo::conserved_scalar(&format!("rho_dev_stress_{}{}", AXIS_NAMES[i], AXIS_NAMES[j]));
+            if i != j {
+                info.reflect_parity[i] = -1.0;
+                info.reflect_parity[j] = -1.0;
+            }
+            components.push(info);
+        }
+        for name in ["rho_plastic_strain", "rho_plastic_energy", "rho_elastic_energy"] {
+            components.push(ComponentInfo::conserved_scalar(name));
+        }
+        components.push(ComponentInfo::advected_scalar("plastic_strain_rate"));
+        debug_assert_eq!(components.len(), layout.ncomp);
+        let thermal_strength = material.strength.as_ref().is_some_and(|s| {
+            s.melt != Melt::Never
+                || matches!(
+                    s.yield_model,
+                    YieldModel::JohnsonCook(_) | YieldModel::ModifiedJohnsonCook(_)
+                )
+        });
+        let eos = &material.eos;
+        let rho0 = eos.reference_density();
+        let p0 = eos.pressure(rho0, eos.reference_energy());
+        let reference_stiffness = rho0 * material.strength.as_ref().map_or(0.0, |s| s.shear_modulus_at(p0));
+        Solid {
+            layout,
+            material,
+            components,
+            thermal_strength,
+            reference_stiffness,
+        }
+    }
+
+    pub fn dim(&self) -> usize {
+        self.layout.dim
+    }
+
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+
+    fn strength(&self) -> Option<&Strength> {
+        self.material.strength.as_ref()
+    }
+
+    /// The conserved state of a stress-free, undeformed-history cell at density `rho`,
+    /// velocity `velocity` and pressure `p`.
+    pub fn conserved(&self, rho: f64, velocity: [f64; 3], p: f64) -> Vec<f64> {
+        let l = &self.layout;
+        let mut u = vec![0.0; l.ncomp];
+        u[0] = rho;
+        let mut ke = 0.0;
+        for d in 0..l.dim {
+            u[1 + d] = rho * velocity[d];
+            ke += 0.5 * rho * velocity[d] * velocity[d];
+        }
+        u[l.energy] = rho * self.material.eos.energy(rho, p) + ke;
+        u
+    }
+
+    /// Pressure at density `rho` and specific internal energy `e`.
+    pub fn pressure(&self, rho: f64, e: f64) -> f64 {
+        self.material.eos.pressure(rho, e)
+    }
+
+    /// Shear modulus at pressure `p` (zero for a material without strength).
+    pub fn shear_modulus(&self, p: f64) -> f64 {
+        self.strength().map_or(0.0, |s| s.shear_modulus_at(p))
+    }
+
+    /// `(c_L^2, G)`: squared longitudinal sound speed `c^2 + 4 G / (3 rho)` and shear
+    /// modulus of a state at `(rho, e)` with pressure `p` (given, so that only the
+    /// EOS's derivatives are evaluated: `c^2 = (dp/drho)_e + p / rho^2 (dp/de)_rho`).
+    #[inline]
+    pub fn longitudinal_sound_speed_sq(&self, rho: f64, e: f64, p: f64) -> (f64, f64) {
+        let g = self.shear_modulus(p);
+        let (dp_drho, dp_de) = self.material.eos.pressure_derivatives(rho, e);
+        (dp_drho + p / (rho * rho) * dp_de + (4.0 / 3.0) * g / rho, g)
+    }
+
+    /// Temperature of a cell (eq. S1.5 with the athermal energy of eq. S1.6).
+    pub fn temperature(&self, c: &CellState) -> f64 {
+        self.material
+            .temperature(c.rho, c.e, c.plastic_energy + c.elastic_energy)
+    }
+
+    /// A reconstructed rotated primitive state completed by the EOS, if it is one the
+    /// Riemann solver can take (positive density and squared longitudinal sound speed).
+    fn face_state(&self, w: [f64; NSLOT]) -> Option<FaceState> {
+        let (rho, p) = (w[RHO], w[P]);
+        if rho.is_nan() || rho <= 0.0 {
+            return None;
+        }
+        let e = self.material.eos.energy(rho, p);
+        let (cl2, _) = self.longitudinal_sound_speed_sq(rho, e, p);
+        (cl2 > 0.0 && e.is_finite()).then(|| FaceState { w, e, cl: cl2.sqrt() })
+    }
+}
+
+impl PhysicsModule for Solid {
+    fn components(&self) -> &[ComponentInfo] {
+        &self.components
+    }
+
+    fn ghost_width(&self) -> i64 {
+        sweep::GHOST as i64
+    }
+
+    fn rhs(&self, state: &Patch, geom: &PatchGeometry, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
+        match self.layout.dim {
+            1 => operator::rhs::<0>(self, state, geom, rhs, fluxes),
+            2 => operator::rhs::<1>(self, state, geom, rhs, fluxes),
+            _ => operator::rhs::<2>(self, state, geom, rhs, fluxes),
+        }
+    }
+
+    fn correct_state(&self, state: &mut Patch, _geom: &PatchGeometry, dt: f64) {
+        plasticity::correct(self, state, dt);
+    }
+
+    fn max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64 {
+        fields::max_dt(self, state, geom)
+    }
+
+    fn check_state(&self, state: &Patch) -> Result<(), BadCell> {
+        fields::check_state(self, state)
+    }
+
+    fn plot_fields(&self) -> Vec<String> {
+        fields::plot_fields(self)
+    }
+
+    fn derive_plot_fields(&self, state: &Patch, region: &amr::IndexBox, out: &mut Array4<f64>) {
+        fields::derive_plot_fields(self, state, region, out);
+    }
+
+    fn criteria(&self) -> Vec<&'static str> {
+        fields::CRITERIA.to_vec()
+    }
+
+    fn tag(&self, name: &str, threshold: f64, state: &Patch, geom: &PatchGeometry) -> Option<Vec<bool>> {
+        fields::tag(self, name, threshold, state, geom)
+    }
+}
