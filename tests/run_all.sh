@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Every test of the project: installs the system libraries a fresh machine lacks, runs
-# the Rust workspace's tests, then yt reading the program's plotfiles (a Python virtual
+# the Rust workspace's tests, the MPI tests, then yt reading the program's plotfiles (a Python virtual
 # environment under target/, created on first use).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 bash tools/install_system_packages.sh
 cargo test --workspace
+# Distributed runs: the same bytes on 1-4 MPI ranks (MPICH, oversubscribed), restarts
+# across rank counts.
+cargo test -p apps --features mpi --test mpi
 
 cargo build --release -p apps --bin amr
 venv=target/yt-venv

@@ -3,6 +3,7 @@
 //! A plan lists, for every patch, which regions of its ghost cells come from which other
 //! patch's valid cells. It is built once per box layout and reused every stage.
 
+use crate::comm::Comm;
 use crate::geometry::{iv_add, Geometry, IndexBox, IntVect};
 use crate::patch::Patch;
 use rayon::prelude::*;
@@ -54,32 +55,70 @@ impl ExchangePlan {
         ExchangePlan { copies }
     }
 
-    /// Fills every ghost cell covered by another patch (or a periodic image).
+    /// Fills every ghost cell covered by another patch (or a periodic image), all
+    /// patches in this process.
     pub fn fill(&self, patches: &mut [Patch]) {
         let mut buffers = Vec::new();
-        self.gather(patches, &mut buffers);
+        let ncomp = patches.first().map_or(0, |p| p.ncomp());
+        self.gather(patches, &vec![0; patches.len()], &Comm::single(), ncomp, &mut buffers);
         patches
             .par_iter_mut()
             .enumerate()
             .for_each(|(i, patch)| self.scatter(i, patch, &buffers[i]));
     }
 
-    /// Collects the values every destination patch receives, read from the sources, into
-    /// `buffers` (one per destination, the copies one after another; the caller keeps
-    /// them so that their storage is reused from fill to fill). Gathering everything
-    /// before writing anything means no patch is read while it is written, so the result
-    /// does not depend on the number of threads.
-    pub fn gather(&self, patches: &[Patch], buffers: &mut Vec<Vec<f64>>) {
+    /// Collects the values (`ncomp` components) every destination patch of this rank
+    /// receives into `buffers`
+    /// (one per destination, the copies one after another; the caller keeps them so
+    /// that their storage is reused from fill to fill): from this rank's patches
+    /// directly, from other ranks' patches (`owners[j]` owns patch `j`) through `comm`.
+    /// Gathering everything before writing anything means no patch is read while it is
+    /// written, so the result does not depend on the number of threads or ranks.
+    pub fn gather(&self, patches: &[Patch], owners: &[usize], comm: &Comm, ncomp: usize, buffers: &mut Vec<Vec<f64>>) {
+        let me = comm.rank();
+        let size = |it: &CopyItem| ncomp * it.region.num_cells() as usize;
         buffers.resize_with(self.copies.len(), Vec::new);
         self.copies
             .par_iter()
             .zip(buffers.par_iter_mut())
-            .for_each(|(items, buf)| {
+            .enumerate()
+            .filter(|(dst, _)| owners[*dst] == me)
+            .for_each(|(_, (items, buf))| {
                 buf.clear();
                 for it in items {
-                    patches[it.source].gather(&it.region.shift(it.shift), buf);
+                    if owners[it.source] == me {
+                        patches[it.source].gather(&it.region.shift(it.shift), buf);
+                    } else {
+                        // Filled from the owner's message below.
+                        buf.resize(buf.len() + size(it), 0.0);
+                    }
                 }
             });
+        if comm.size() == 1 {
+            return;
+        }
+        // Every rank walks the same global list (destinations in order, their copies in
+        // order), so the sender's packing order is the receiver's unpacking order.
+        let mut outgoing = vec![Vec::new(); comm.size()];
+        for (dst, items) in self.copies.iter().enumerate().filter(|(dst, _)| owners[*dst] != me) {
+            for it in items.iter().filter(|it| owners[it.source] == me) {
+                patches[it.source].gather(&it.region.shift(it.shift), &mut outgoing[owners[dst]]);
+            }
+        }
+        let incoming = comm.exchange(outgoing);
+        let mut read = vec![0usize; comm.size()];
+        for (dst, items) in self.copies.iter().enumerate().filter(|(dst, _)| owners[*dst] == me) {
+            let mut offset = 0;
+            for it in items {
+                let n = size(it);
+                let from = owners[it.source];
+                if from != me {
+                    buffers[dst][offset..offset + n].copy_from_slice(&incoming[from][read[from]..read[from] + n]);
+                    read[from] += n;
+                }
+                offset += n;
+            }
+        }
     }
 
     /// Writes the values [`ExchangePlan::gather`] collected for patch `i` into it.

@@ -14,6 +14,9 @@ use crate::patch::Patch;
 use crate::physics::FaceFluxes;
 use rayon::prelude::*;
 
+/// Flux registers work on one rank's patches (refluxing across ranks is not built yet).
+const LOCAL: &str = "the patch is this rank's";
+
 /// One coarse face on the boundary of a fine patch.
 #[derive(Clone, Debug)]
 struct Face {
@@ -137,11 +140,11 @@ impl FluxRegister {
 
     /// Subtracts the coarse level's step-integrated fluxes (`sums[j]` of coarse patch
     /// `j`, whose valid boxes are `coarse_boxes`).
-    pub fn add_coarse(&mut self, sums: &[&FaceFluxes], coarse_boxes: &[IndexBox]) {
+    pub fn add_coarse(&mut self, sums: &[Option<&FaceFluxes>], coarse_boxes: &[IndexBox]) {
         let conserved = &self.conserved;
         faces_and_deltas(&self.faces, &mut self.delta, conserved.len()).for_each(|(face, delta)| {
             let lo = coarse_boxes[face.inside_patch].lo;
-            let a = &sums[face.inside_patch].axes[face.axis];
+            let a = &sums[face.inside_patch].expect(LOCAL).axes[face.axis];
             let (i, j, k) = local(face.face, lo);
             for (d, &c) in delta.iter_mut().zip(conserved) {
                 *d -= a[[c, k, j, i]];
@@ -151,7 +154,7 @@ impl FluxRegister {
 
     /// Adds a fine step's integrated fluxes (`sums[i]` of fine patch `i`), averaged over
     /// the fine faces under each coarse face.
-    pub fn add_fine(&mut self, sums: &[&FaceFluxes], fine_boxes: &[IndexBox]) {
+    pub fn add_fine(&mut self, sums: &[Option<&FaceFluxes>], fine_boxes: &[IndexBox]) {
         let dim = self.dim;
         let r = self.ratio;
         let subfaces = r.pow(dim as u32 - 1);
@@ -159,7 +162,7 @@ impl FluxRegister {
         let conserved = &self.conserved;
         faces_and_deltas(&self.faces, &mut self.delta, conserved.len()).for_each(|(face, delta)| {
             let lo = fine_boxes[face.fine_patch].lo;
-            let a = &sums[face.fine_patch].axes[face.axis];
+            let a = &sums[face.fine_patch].expect(LOCAL).axes[face.axis];
             for s in 0..subfaces {
                 // The s-th fine face under the coarse one: offsets on the transverse axes.
                 let mut p = face.fine_face;

@@ -16,8 +16,9 @@
 
 use crate::boundary::Boundaries;
 use crate::boxops::chop_aligned;
-use crate::cluster::{make_fine_boxes, morton_order, RegridParams, TagBitmap};
+use crate::cluster::{distribute, make_fine_boxes, morton_order, RegridParams, TagBitmap};
 use crate::coarse_fine::{CoarseFinePlan, NestingError};
+use crate::comm::Comm;
 use crate::component::ComponentInfo;
 use crate::geometry::{Geometry, IndexBox};
 use crate::integrator::{advance_level, max_dt, patch_geometry, StepFailure, StepWork};
@@ -83,6 +84,8 @@ pub enum HierarchyError {
     Nesting(#[from] NestingError),
     #[error("refinement criterion `{name}`: {reason}")]
     Criterion { name: String, reason: String },
+    #[error("{0}")]
+    Unsupported(String),
 }
 
 /// A criterion's name and its flags on every patch of a level (valid cells, x fastest).
@@ -109,11 +112,26 @@ pub struct Hierarchy<'a> {
     /// repeated at the same time from another level.
     last_regrid: Vec<Option<f64>>,
     pub timers: PhaseTimers,
+    /// The ranks the patches are distributed over.
+    pub comm: Comm,
 }
 
 impl<'a> Hierarchy<'a> {
     /// A hierarchy with no levels yet.
-    fn empty(geom0: Geometry, params: RefinementParams, physics: &'a dyn PhysicsModule, bcs: Boundaries) -> Self {
+    fn empty(
+        geom0: Geometry,
+        params: RefinementParams,
+        physics: &'a dyn PhysicsModule,
+        bcs: Boundaries,
+        comm: Comm,
+    ) -> Result<Self, HierarchyError> {
+        if comm.size() > 1 && params.max_level > 0 {
+            return Err(HierarchyError::Unsupported(
+                "several refinement levels on several MPI ranks are not implemented yet: run AMR decks on one rank \
+                 (rayon threads), or set amr.max_level=0"
+                    .into(),
+            ));
+        }
         let mut geoms = vec![geom0];
         for l in 0..params.max_level {
             let g = geoms[l].refine(params.ref_ratios[l]);
@@ -133,7 +151,7 @@ impl<'a> Hierarchy<'a> {
                 ..c.clone()
             })
             .collect();
-        Hierarchy {
+        Ok(Hierarchy {
             levels: Vec::new(),
             geoms,
             params,
@@ -146,7 +164,8 @@ impl<'a> Hierarchy<'a> {
             cell_updates_per_level: vec![0; max_level + 1],
             last_regrid: vec![None; max_level + 1],
             timers: PhaseTimers::default(),
-        }
+            comm,
+        })
     }
 
     /// Builds the initial hierarchy: level 0 on the domain, then each finer level from
@@ -157,9 +176,10 @@ impl<'a> Hierarchy<'a> {
         params: RefinementParams,
         physics: &'a dyn PhysicsModule,
         bcs: Boundaries,
+        comm: Comm,
         init: &dyn Fn(&mut Level),
     ) -> Result<Self, HierarchyError> {
-        let mut h = Self::empty(geom0.clone(), params, physics, bcs);
+        let mut h = Self::empty(geom0.clone(), params, physics, bcs, comm)?;
         // Level 0: the domain in patches of at most max_grid_size, cut on the blocking
         // factor (on single cells if the patches are to be smaller than a block).
         let (mgs, bf) = (h.params.max_grid_size, h.params.regrid.blocking_factor);
@@ -186,26 +206,36 @@ impl<'a> Hierarchy<'a> {
     }
 
     /// The state a checkpoint stores (valid cells only; ghost cells are refilled).
-    pub fn state(&self) -> crate::checkpoint::HierarchyState {
-        let levels = self
-            .levels
-            .iter()
-            .map(|lev| crate::checkpoint::LevelState {
+    /// Collective: the data are gathered on rank 0; the other ranks get `None`.
+    pub fn state(&self) -> Option<crate::checkpoint::HierarchyState> {
+        let ncomp = self.comps.len();
+        let mut levels = Vec::new();
+        for lev in &self.levels {
+            let local = (0..lev.level.patches.len())
+                .map(|i| {
+                    lev.level
+                        .is_local(i)
+                        .then(|| lev.level.patches[i].valid_view().to_owned())
+                })
+                .collect();
+            let data = lev.level.gather_to_root(local, ncomp);
+            levels.push(data.map(|data| crate::checkpoint::LevelState {
                 boxes: lev.level.boxes(),
-                data: lev.level.patches.iter().map(|p| p.valid_view().to_owned()).collect(),
+                data,
                 t_old: lev.t_old,
                 t_new: lev.t_new,
                 steps: lev.steps,
-            })
-            .collect();
-        crate::checkpoint::HierarchyState {
+            }));
+        }
+        let levels = levels.into_iter().collect::<Option<Vec<_>>>()?;
+        Some(crate::checkpoint::HierarchyState {
             levels,
             steps_per_level: self.steps_per_level.clone(),
             cell_updates_per_level: self.cell_updates_per_level.clone(),
             last_regrid: self.last_regrid.clone(),
             regrids: self.regrids,
             tag_counts: self.tag_counts.clone(),
-        }
+        })
     }
 
     /// A hierarchy continuing from a checkpointed state. `params` may differ from the
@@ -216,13 +246,21 @@ impl<'a> Hierarchy<'a> {
         params: RefinementParams,
         physics: &'a dyn PhysicsModule,
         bcs: Boundaries,
+        comm: Comm,
         state: crate::checkpoint::HierarchyState,
     ) -> Result<Self, HierarchyError> {
-        let mut h = Self::empty(geom0, params, physics, bcs);
+        let mut h = Self::empty(geom0, params, physics, bcs, comm)?;
         let keep = state.levels.len().min(h.params.max_level + 1);
         for (l, ls) in state.levels.into_iter().take(keep).enumerate() {
             let mut level = h.new_level(l, &ls.boxes);
-            for (p, a) in level.patches.iter_mut().zip(&ls.data) {
+            let me = h.comm.rank();
+            for ((p, a), _) in level
+                .patches
+                .iter_mut()
+                .zip(&ls.data)
+                .zip(&level.owners)
+                .filter(|(_, &o)| o == me)
+            {
                 p.valid_view_mut().assign(a);
             }
             let mut wrapped = h.wrap_level(level, ls.t_new);
@@ -268,8 +306,19 @@ impl<'a> Hierarchy<'a> {
         self.geoms[l].ghost_vect(self.physics.ghost_width())
     }
 
+    /// A zeroed level on `boxes`, distributed over the ranks in Morton order weighted
+    /// by cell count.
     fn new_level(&self, l: usize, boxes: &[IndexBox]) -> Level {
-        Level::new(self.geoms[l].clone(), boxes, self.ghost(l), self.comps().len())
+        let weights: Vec<u64> = boxes.iter().map(|b| b.num_cells()).collect();
+        let owners = distribute(boxes, &weights, self.comm.size());
+        Level::distributed(
+            self.geoms[l].clone(),
+            boxes,
+            self.ghost(l),
+            self.comps().len(),
+            owners,
+            self.comm.clone(),
+        )
     }
 
     fn wrap_level(&self, level: Level, t: f64) -> AmrLevel {
@@ -534,7 +583,11 @@ impl<'a> Hierarchy<'a> {
         let flags: Vec<Vec<Vec<bool>>> = level
             .patches
             .par_iter()
-            .map(|patch| {
+            .enumerate()
+            .map(|(i, patch)| {
+                if !level.is_local(i) {
+                    return Ok(vec![Vec::new(); applicable.len()]);
+                }
                 let region = patch.valid.grow(one);
                 let s = region.size();
                 let mut values = Array4::zeros((names.len(), s[2] as usize, s[1] as usize, s[0] as usize));
@@ -741,15 +794,34 @@ impl<'a> Hierarchy<'a> {
                         .collect()
                 })
                 .unwrap_or_default();
-            for p in &lev.level.patches {
+            // Per-patch sums, gathered from every rank and added in patch order, so the
+            // total is the same bits on any rank count.
+            let mut mine = Vec::new();
+            for (_, p) in lev
+                .level
+                .patches
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| lev.level.is_local(*i))
+            {
+                let mut part = vec![0.0; ncomp];
                 for q in p.valid.cells() {
                     if covered.iter().any(|b| b.contains(q)) {
                         continue;
                     }
-                    for (c, s) in sums.iter_mut().enumerate() {
+                    for (c, s) in part.iter_mut().enumerate() {
                         *s += p.get(c, q) * vol;
                     }
                 }
+                mine.extend(part);
+            }
+            let parts = self.comm.all_gather(&mine);
+            let mut read = vec![0usize; self.comm.size()];
+            for &owner in &lev.level.owners {
+                for (c, s) in sums.iter_mut().enumerate() {
+                    *s += parts[owner][read[owner] + c];
+                }
+                read[owner] += ncomp;
             }
         }
         sums

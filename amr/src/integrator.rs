@@ -20,13 +20,22 @@ use std::time::Duration;
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepFailure {
     pub level: usize,
+    /// The first failing patch (global index) over all ranks.
     pub patch: usize,
-    pub bad: BadCell,
+    /// The bad cell, on the rank that owns the patch (`None` on the others).
+    pub bad: Option<BadCell>,
 }
 
 impl fmt::Display for StepFailure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "level {}, patch {}, {}", self.level, self.patch, self.bad)
+        match &self.bad {
+            Some(bad) => write!(f, "level {}, patch {}, {}", self.level, self.patch, bad),
+            None => write!(
+                f,
+                "level {}, patch {} (on another rank, which reports the cell)",
+                self.level, self.patch
+            ),
+        }
     }
 }
 
@@ -44,11 +53,14 @@ pub fn patch_geometry(level: &Level) -> PatchGeometry {
 /// The stable time step of the level at CFL number one (the minimum over patches).
 pub fn max_dt(level: &Level, physics: &dyn PhysicsModule) -> f64 {
     let pg = patch_geometry(level);
-    level
+    let local = level
         .patches
         .par_iter()
-        .map(|p| physics.max_dt(p, &pg))
-        .reduce(|| f64::INFINITY, f64::min)
+        .enumerate()
+        .filter(|(i, _)| level.is_local(*i))
+        .map(|(_, p)| physics.max_dt(p, &pg))
+        .reduce(|| f64::INFINITY, f64::min);
+    level.comm.min(local)
 }
 
 /// Fills the ghost cells of patch `i` of the level being advanced, for data at a given
@@ -75,12 +87,9 @@ type PatchWork = (IndexBox, Array4<f64>, FaceFluxes, FaceFluxes);
 
 impl StepWork {
     /// The step-integrated face fluxes of every patch (dt * sum of stage weight * stage
-    /// flux) of the last step, for the flux registers.
-    pub fn flux_sums(&self) -> Vec<&FaceFluxes> {
-        self.items
-            .iter()
-            .map(|w| &w.as_ref().expect("a step has run").3)
-            .collect()
+    /// flux) of the last step, for the flux registers (`None` for other ranks' patches).
+    pub fn flux_sums(&self) -> Vec<Option<&FaceFluxes>> {
+        self.items.iter().map(|w| w.as_ref().map(|w| &w.3)).collect()
     }
 }
 
@@ -127,18 +136,19 @@ pub fn advance_level(
     if !same_layout {
         *start = level.patches.clone();
     }
-    let mut checked: Vec<Result<(), BadCell>> = Vec::new();
+    let mut checked: Vec<(usize, Result<(), BadCell>)> = Vec::new();
     for (stage, (w_old, w_new, stage_time)) in stages.into_iter().enumerate() {
         timers.time(Phase::GhostExchange, || level.gather_exchange());
         let flux_weight = dt * STAGE_WEIGHTS[stage];
         let last = stage == 2;
         let region = std::time::Instant::now();
-        let (patches, exchange) = level.patches_and_exchange();
-        let results: Vec<(Result<(), BadCell>, Duration, Duration)> = patches
+        let (patches, exchange, local) = level.patches_and_exchange();
+        let results: Vec<(usize, Result<(), BadCell>, Duration, Duration)> = patches
             .par_iter_mut()
             .zip(start.par_iter_mut())
             .zip(work.items.par_iter_mut())
             .enumerate()
+            .filter(|(i, _)| local(*i))
             .map(|(i, ((patch, u0), w))| {
                 let filling = std::time::Instant::now();
                 exchange.scatter(i, patch);
@@ -172,13 +182,13 @@ pub fn advance_level(
                     .for_each(|u, &a, &l| *u = w_old * a + w_new * (*u + dt * l));
                 physics.correct_state(patch, &pg, w_new * dt);
                 let result = if last { physics.check_state(patch) } else { Ok(()) };
-                (result, fill_time, computing.elapsed())
+                (i, result, fill_time, computing.elapsed())
             })
             .collect();
         let wall = region.elapsed();
         let (fill_cpu, physics_cpu) = results
             .iter()
-            .fold((Duration::ZERO, Duration::ZERO), |(f, p), r| (f + r.1, p + r.2));
+            .fold((Duration::ZERO, Duration::ZERO), |(f, p), r| (f + r.2, p + r.3));
         let total_cpu = (fill_cpu + physics_cpu).as_secs_f64();
         let fill_share = if total_cpu > 0.0 {
             fill_cpu.as_secs_f64() / total_cpu
@@ -188,24 +198,28 @@ pub fn advance_level(
         let fill_wall = wall.mul_f64(fill_share);
         timers.ghost_exchange += fill_wall;
         timers.physics += wall - fill_wall;
-        checked = results.into_iter().map(|r| r.0).collect();
+        checked = results.into_iter().map(|r| (r.0, r.1)).collect();
     }
-    let first_bad = checked
-        .into_iter()
-        .enumerate()
-        .find_map(|(i, r)| r.err().map(|bad| (i, bad)));
-    match first_bad {
-        None => Ok(()),
-        Some((patch, bad)) => {
-            // Leave the level as it was before the step: the last good state.
-            for (p, u0) in level.patches.iter_mut().zip(start.iter()) {
-                p.data.assign(&u0.data);
-            }
-            Err(StepFailure {
-                level: level_index,
-                patch,
-                bad,
-            })
-        }
+    // The first failing patch of this rank, then of all ranks, so that all stop together.
+    let first_bad = checked.into_iter().find_map(|(i, r)| r.err().map(|bad| (i, bad)));
+    let mine = first_bad.as_ref().map_or(u64::MAX, |(i, _)| *i as u64);
+    let first = level
+        .comm
+        .all_gather_u64(&[mine])
+        .iter()
+        .map(|v| v[0])
+        .min()
+        .unwrap_or(u64::MAX);
+    if first == u64::MAX {
+        return Ok(());
     }
+    // Leave the level as it was before the step: the last good state.
+    for (p, u0) in level.patches.iter_mut().zip(start.iter()) {
+        p.data.assign(&u0.data);
+    }
+    Err(StepFailure {
+        level: level_index,
+        patch: first as usize,
+        bad: first_bad.filter(|(i, _)| *i as u64 == first).map(|(_, bad)| bad),
+    })
 }

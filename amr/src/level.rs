@@ -1,10 +1,16 @@
 //! A level: the patches that tile part of one index space, and their exchange plan.
+//!
+//! Every rank knows every patch's box and owner; only the owner holds its data (the
+//! others keep a placeholder without storage, so that patch indices are global and every
+//! plan is the same on every rank).
 
 use crate::boundary::Boundaries;
+use crate::comm::Comm;
 use crate::component::ComponentInfo;
 use crate::exchange::ExchangePlan;
 use crate::geometry::{Geometry, IndexBox, IntVect};
 use crate::patch::Patch;
+use ndarray::Array4;
 use rayon::prelude::*;
 
 /// The exchange values gathered for every patch of a level.
@@ -24,23 +30,63 @@ impl GatheredExchange<'_> {
 #[derive(Clone, Debug)]
 pub struct Level {
     pub geom: Geometry,
+    /// Every patch of the level, in the global order; those of other ranks are
+    /// placeholders without data ([`Level::is_local`]).
     pub patches: Vec<Patch>,
+    /// The rank that owns each patch.
+    pub owners: Vec<usize>,
+    pub comm: Comm,
+    /// Components of every patch's data.
+    pub ncomp: usize,
     plan: ExchangePlan,
     /// The exchange's gathered values, kept so that their storage is reused.
     exchange_buffers: Vec<Vec<f64>>,
 }
 
 impl Level {
-    /// A level of zeroed patches on `boxes`.
+    /// A level of zeroed patches on `boxes`, all owned by this (the only) process.
     pub fn new(geom: Geometry, boxes: &[IndexBox], ghost: IntVect, ncomp: usize) -> Self {
-        let patches = boxes.iter().map(|b| Patch::new(*b, ghost, ncomp)).collect();
+        Self::distributed(geom, boxes, ghost, ncomp, vec![0; boxes.len()], Comm::single())
+    }
+
+    /// A level of patches on `boxes`, patch `i` owned by rank `owners[i]` of `comm`:
+    /// zeroed here when this rank owns it, a placeholder otherwise.
+    pub fn distributed(
+        geom: Geometry,
+        boxes: &[IndexBox],
+        ghost: IntVect,
+        ncomp: usize,
+        owners: Vec<usize>,
+        comm: Comm,
+    ) -> Self {
+        assert_eq!(owners.len(), boxes.len(), "one owner per patch");
+        let me = comm.rank();
+        let patches = boxes
+            .iter()
+            .zip(&owners)
+            .map(|(b, &o)| {
+                if o == me {
+                    Patch::new(*b, ghost, ncomp)
+                } else {
+                    Patch::placeholder(*b, ghost)
+                }
+            })
+            .collect();
         let plan = ExchangePlan::new(boxes, ghost, &geom);
         Level {
             geom,
             patches,
+            owners,
+            comm,
+            ncomp,
             plan,
             exchange_buffers: Vec::new(),
         }
+    }
+
+    /// Whether this rank holds the data of patch `i`.
+    pub fn is_local(&self, i: usize) -> bool {
+        self.owners[i] == self.comm.rank()
     }
 
     pub fn boxes(&self) -> Vec<IndexBox> {
@@ -63,43 +109,98 @@ impl Level {
     /// pass over the patches after the exchange's gather.
     pub fn fill_ghosts_with(&mut self, rest: impl Fn(usize, &mut Patch) + Sync) {
         self.gather_exchange();
-        let (patches, exchange) = self.patches_and_exchange();
-        patches.par_iter_mut().enumerate().for_each(|(i, p)| {
-            exchange.scatter(i, p);
-            rest(i, p);
-        });
+        let (patches, exchange, local) = self.patches_and_exchange();
+        patches
+            .par_iter_mut()
+            .enumerate()
+            .filter(|(i, _)| local(*i))
+            .for_each(|(i, p)| {
+                exchange.scatter(i, p);
+                rest(i, p);
+            });
     }
 
     /// The first half of a ghost fill: collects the values the exchange copies between
     /// patches (after the last change of the valid cells, before any ghost cell is
     /// written).
     pub fn gather_exchange(&mut self) {
-        self.plan.gather(&self.patches, &mut self.exchange_buffers);
+        self.plan.gather(
+            &self.patches,
+            &self.owners,
+            &self.comm,
+            self.ncomp,
+            &mut self.exchange_buffers,
+        );
     }
 
-    /// The patches, writable, and the values [`Level::gather_exchange`] collected, to
-    /// scatter into them patch by patch (in a parallel pass that also does other work).
-    pub fn patches_and_exchange(&mut self) -> (&mut [Patch], GatheredExchange<'_>) {
+    /// The patches, writable, the values [`Level::gather_exchange`] collected, to scatter
+    /// into them patch by patch (in a parallel pass that also does other work), and
+    /// which patches are this rank's.
+    pub fn patches_and_exchange(&mut self) -> (&mut [Patch], GatheredExchange<'_>, impl Fn(usize) -> bool + Sync + '_) {
+        let (owners, me) = (&self.owners, self.comm.rank());
         (
             &mut self.patches,
             GatheredExchange {
                 plan: &self.plan,
                 values: &self.exchange_buffers,
             },
+            move |i: usize| owners[i] == me,
         )
     }
 
-    /// Sum of each component times cell volume over the valid cells (conservation checks).
-    pub fn integrals(&self) -> Vec<f64> {
-        let dx = self.geom.dx();
-        let vol = dx[0] * dx[1] * dx[2];
-        let ncomp = self.patches.first().map_or(0, |p| p.ncomp());
-        let mut sums = vec![0.0; ncomp];
-        for p in &self.patches {
-            for (c, s) in sums.iter_mut().enumerate() {
-                *s += p.valid.cells().map(|q| p.get(c, q)).sum::<f64>() * vol;
-            }
+    /// Collective: arrays of `ncomp` components on the valid box of every patch, given
+    /// for this rank's patches (`local[i]` for patch `i`, `None` for the others),
+    /// collected on rank 0 in patch order (`None` on the other ranks). Checkpoints and
+    /// plotfiles are written from rank 0.
+    pub fn gather_to_root(&self, mut local: Vec<Option<Array4<f64>>>, ncomp: usize) -> Option<Vec<Array4<f64>>> {
+        let me = self.comm.rank();
+        let shape = |i: usize| {
+            let s = self.patches[i].valid.size();
+            (ncomp, s[2] as usize, s[1] as usize, s[0] as usize)
+        };
+        if self.comm.size() == 1 {
+            return Some(local.into_iter().map(|a| a.expect("every patch is local")).collect());
         }
-        sums
+        let mut outgoing = vec![Vec::new(); self.comm.size()];
+        for a in local.iter().flatten() {
+            outgoing[0].extend(a.iter());
+        }
+        let incoming = self.comm.exchange(outgoing);
+        if me != 0 {
+            return None;
+        }
+        let mut read = vec![0usize; self.comm.size()];
+        let arrays = (0..self.patches.len())
+            .map(|i| {
+                let from = self.owners[i];
+                if from == 0 {
+                    return local[i].take().expect("rank 0 gave its patches");
+                }
+                let sh = shape(i);
+                let n = sh.0 * sh.1 * sh.2 * sh.3;
+                let values = incoming[from][read[from]..read[from] + n].to_vec();
+                read[from] += n;
+                Array4::from_shape_vec(sh, values).expect("sizes agree")
+            })
+            .collect();
+        Some(arrays)
+    }
+
+    /// This rank's patches, in parallel, with their global indices.
+    pub fn local_patches_mut(&mut self) -> impl ParallelIterator<Item = (usize, &mut Patch)> + '_ {
+        let (owners, me) = (&self.owners, self.comm.rank());
+        self.patches
+            .par_iter_mut()
+            .enumerate()
+            .filter(move |(i, _)| owners[*i] == me)
+    }
+
+    /// This rank's patches, in parallel, with their global indices.
+    pub fn local_patches(&self) -> impl ParallelIterator<Item = (usize, &Patch)> + '_ {
+        let (owners, me) = (&self.owners, self.comm.rank());
+        self.patches
+            .par_iter()
+            .enumerate()
+            .filter(move |(i, _)| owners[*i] == me)
     }
 }

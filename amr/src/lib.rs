@@ -1,7 +1,7 @@
 //! `amr`: a physics-agnostic block-structured adaptive-mesh-refinement framework.
 //!
 //! Layers, bottom up: [`geometry`] (index boxes, physical domain), [`patch`] (data on a
-//! box with ghost cells), [`boxops`] (box algebra, splitting regions into patches),
+//! box with ghost cells), [`comm`] (the one communication layer between ranks), [`boxops`] (box algebra, splitting regions into patches),
 //! [`exchange`] (same-level ghost fill), [`boundary`] (physical boundaries), [`level`],
 //! [`integrator`] (SSP-RK3), [`tagging`] and [`cluster`] (refinement criteria and
 //! Berger-Rigoutsos regridding), [`interpolate`], [`coarse_fine`] and [`flux_register`]
@@ -14,6 +14,7 @@ pub mod boxops;
 pub mod checkpoint;
 pub mod cluster;
 pub mod coarse_fine;
+pub mod comm;
 pub mod component;
 pub mod exchange;
 pub mod flux_register;

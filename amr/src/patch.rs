@@ -25,6 +25,16 @@ impl Patch {
         }
     }
 
+    /// A patch another rank owns: its box, without data (no component is stored, so any
+    /// access to its cells fails loudly).
+    pub fn placeholder(valid: IndexBox, ghost: IntVect) -> Self {
+        Patch {
+            valid,
+            ghost,
+            data: Array4::zeros((0, 0, 0, 0)),
+        }
+    }
+
     /// A patch on `storage` reused from an earlier one ([`Patch::into_storage`]): resized
     /// to fit, and holding whatever values it had (the caller overwrites them).
     pub fn with_storage(valid: IndexBox, ghost: IntVect, ncomp: usize, mut storage: Vec<f64>) -> Self {

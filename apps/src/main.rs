@@ -101,11 +101,26 @@ fn stop_on_signals() -> std::io::Result<std::sync::Arc<std::sync::atomic::Atomic
     Ok(stop)
 }
 
+/// The ranks of this run: MPI's world when built with the `mpi` feature (one rank when
+/// started without `mpirun`), else this process alone.
+fn communicator() -> Result<amr::comm::Comm, String> {
+    #[cfg(feature = "mpi")]
+    {
+        let mpi = amr::comm::mpi_backend::MpiCommunicator::init()
+            .ok_or("MPI could not be initialised with serialised threading")?;
+        Ok(amr::comm::Comm(std::sync::Arc::new(mpi)))
+    }
+    #[cfg(not(feature = "mpi"))]
+    Ok(amr::comm::Comm::single())
+}
+
 fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {
-            eprintln!("error: {message}");
+            if !message.is_empty() {
+                eprintln!("error: {message}");
+            }
             ExitCode::FAILURE
         }
     }
@@ -121,6 +136,8 @@ fn run(cli: Cli) -> Result<(), String> {
             overrides,
         } => {
             let stop = stop_on_signals().map_err(|e| format!("installing signal handlers: {e}"))?;
+            let comm = communicator()?;
+            let root = comm.rank() == 0;
             let options = RunOptions {
                 out,
                 overrides,
@@ -128,16 +145,22 @@ fn run(cli: Cli) -> Result<(), String> {
                 record_integrals: false,
                 restart,
                 stop: Some(stop),
+                comm,
             };
             let outcome = match run_file(&input, &options) {
                 Ok(outcome) => outcome,
                 Err(e @ apps::run::RunError::Interrupted { .. }) => {
-                    eprintln!("{e}");
+                    if root {
+                        eprintln!("{e}");
+                    }
                     std::process::exit(INTERRUPTED);
                 }
-                Err(e) => return Err(e.to_string()),
+                // Rank 0 reports; another rank only when it holds the details of a failure.
+                // Every rank returns, so that MPI is finalised everywhere before exiting.
+                Err(e) if root || e.has_local_detail() => return Err(e.to_string()),
+                Err(_) => return Err(String::new()),
             };
-            if !quiet {
+            if !quiet && root {
                 let s = &outcome.summary;
                 eprintln!(
                     "done: {} steps to t = {:e}, {} cell-updates, {:.3e} cell-updates/s ({:.3e} per thread, {} threads); {}",

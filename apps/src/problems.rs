@@ -302,11 +302,11 @@ fn cell_average(initial: &InitialState, x: [f64; 3], dx: &[f64; 3], axis: usize,
         .collect()
 }
 
-/// Fills the valid cells of every patch of `level` with cell averages of `initial`.
+/// Fills the valid cells of this rank's patches of `level` with cell averages of `initial`.
 pub fn initialize(level: &mut Level, initial: &InitialState) {
     let geom = level.geom.clone();
     let dx = geom.dx();
-    level.patches.par_iter_mut().for_each(|patch| {
+    level.local_patches_mut().for_each(|(_, patch)| {
         for p in patch.valid.cells() {
             let avg = cell_average(initial, geom.cell_center(p), &dx, 0, geom.dim);
             for (comp, v) in avg.into_iter().enumerate() {

@@ -3,8 +3,9 @@
 use crate::deck::{load_deck, Deck, DeckError};
 use crate::problems::{initialize, setup, Physics, Setup};
 use crate::progress::Progress;
-use crate::summary::{CellUpdates, RunSummary, WallSeconds};
+use crate::summary::{CellUpdates, RankSummary, RunSummary, WallSeconds};
 use amr::cluster::RegridParams;
+use amr::comm::Comm;
 use amr::hierarchy::{Hierarchy, HierarchyError, RefinementParams};
 use amr::level::Level;
 use amr::physics::PhysicsModule;
@@ -30,6 +31,17 @@ pub struct RunOptions {
     /// Set (by a signal handler) to stop at the end of the current level-0 step after
     /// writing a checkpoint.
     pub stop: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    /// The ranks the run is distributed over (one process unless run under MPI).
+    pub comm: Comm,
+}
+
+impl RunError {
+    /// Whether this rank knows more of the error than rank 0 does (the cell of a
+    /// failure in a patch it owns).
+    pub fn has_local_detail(&self) -> bool {
+        matches!(self, RunError::Failed { failure, .. }
+            if matches!(&**failure, HierarchyError::Step(f) if f.bad.is_some()))
+    }
 }
 
 /// Why a run stopped early.
@@ -141,8 +153,13 @@ pub fn run_deck(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunO
 fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOutcome, RunError> {
     let start = Instant::now();
     let out_dir = options.out.clone().unwrap_or_else(|| deck.output.dir.clone());
-    std::fs::create_dir_all(&out_dir).map_err(io_error(&out_dir))?;
-    std::fs::write(out_dir.join("inputs.ron"), resolved).map_err(io_error(&out_dir))?;
+    let comm = &options.comm;
+    // Rank 0 writes every file; the others compute and send it their data.
+    let root = comm.rank() == 0;
+    if root {
+        std::fs::create_dir_all(&out_dir).map_err(io_error(&out_dir))?;
+        std::fs::write(out_dir.join("inputs.ron"), resolved).map_err(io_error(&out_dir))?;
+    }
 
     let Setup {
         geometry,
@@ -177,7 +194,7 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
     let (mut h, mut step, mut next_plot_time) = match restart {
         None => {
             let init = |level: &mut Level| initialize(level, &initial);
-            let h = Hierarchy::new(geometry, params, physics.module(), boundaries, &init)
+            let h = Hierarchy::new(geometry, params, physics.module(), boundaries, comm.clone(), &init)
                 .map_err(|e| RunError::Setup(Box::new(e)))?;
             (
                 h,
@@ -186,13 +203,20 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
             )
         }
         Some((path, (chk, old_deck))) => {
-            let mut h = Hierarchy::from_state(geometry, params, physics.module(), boundaries, chk.hierarchy)
-                .map_err(|e| RunError::Setup(Box::new(e)))?;
+            let mut h = Hierarchy::from_state(
+                geometry,
+                params,
+                physics.module(),
+                boundaries,
+                comm.clone(),
+                chk.hierarchy,
+            )
+            .map_err(|e| RunError::Setup(Box::new(e)))?;
             if old_deck.amr != deck.amr {
                 // New refinement settings take effect at once.
                 let t = h.time();
                 h.regrid(0, t).map_err(|e| RunError::Setup(Box::new(e)))?;
-                if !options.quiet {
+                if !options.quiet && root {
                     eprintln!(
                         "restart from {}: the refinement settings changed, regridded at t = {t:e}",
                         path.display()
@@ -235,11 +259,11 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
     }
 
     let final_time = deck.time.final_time;
-    let mut progress = Progress::new(final_time, options.quiet);
+    let mut progress = Progress::new(final_time, options.quiet || !root);
     let loop_start = Instant::now();
     // A restart does not write again the plotfile of the step it starts from.
     let mut last_plotted_step = (deck.output.plot_initial || restarted).then_some(step);
-    let mut checkpoints = Checkpointer::new(&deck, &out_dir, resolved, h.time());
+    let mut checkpoints = Checkpointer::new(&deck, &out_dir, resolved, h.time(), comm.clone());
     while h.time() < final_time && step < deck.time.max_steps {
         let time = h.time();
         let stable = h.stable_dt(1.0);
@@ -285,10 +309,13 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
             last_plotted_step = Some(step);
         }
         let last_step = t_end >= final_time || step >= deck.time.max_steps;
-        let stop = options
-            .stop
-            .as_ref()
-            .is_some_and(|s| s.load(std::sync::atomic::Ordering::SeqCst));
+        // A signal may reach some ranks only; all stop if any was asked to.
+        let stop = comm.any(
+            options
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(std::sync::atomic::Ordering::SeqCst)),
+        );
         if stop {
             let t0 = Instant::now();
             let checkpoint = checkpoints.write(&h, step, next_plot_time)?;
@@ -357,10 +384,13 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
         regrids: h.regrids,
         tagged_cells: h.tag_counts.clone(),
         plotfiles: plotfiles.iter().map(|p| p.display().to_string()).collect(),
+        ranks: rank_summary(&h),
     };
-    let summary_path = out_dir.join("run_summary.json");
-    let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
-    std::fs::write(&summary_path, json + "\n").map_err(io_error(&summary_path))?;
+    if root {
+        let summary_path = out_dir.join("run_summary.json");
+        let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
+        std::fs::write(&summary_path, json + "\n").map_err(io_error(&summary_path))?;
+    }
     let levels = h.levels.into_iter().map(|l| l.level).collect();
     Ok(RunOutcome {
         deck,
@@ -370,6 +400,30 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
         integrals,
         out_dir,
     })
+}
+
+/// Cells per rank, their imbalance and every rank's communication time (collective).
+fn rank_summary(h: &Hierarchy) -> RankSummary {
+    let comm = &h.comm;
+    let mut cells_per_rank = vec![0u64; comm.size()];
+    for lev in &h.levels {
+        for (p, &owner) in lev.level.patches.iter().zip(&lev.level.owners) {
+            cells_per_rank[owner] += p.valid.num_cells();
+        }
+    }
+    let mean = cells_per_rank.iter().sum::<u64>() as f64 / comm.size() as f64;
+    let max = cells_per_rank.iter().copied().max().unwrap_or(0) as f64;
+    let communication_seconds = comm
+        .all_gather(&[comm.seconds_communicating()])
+        .iter()
+        .map(|v| v[0])
+        .collect();
+    RankSummary {
+        ranks: comm.size(),
+        cells_per_rank,
+        imbalance: if mean > 0.0 { max / mean } else { 1.0 },
+        communication_seconds,
+    }
 }
 
 /// Writes plotfiles of the current state, with provenance beside the data.
@@ -403,11 +457,14 @@ impl PlotWriter<'_> {
         let mut levels = Vec::new();
         for (l, tags) in tags_per_level.iter().enumerate() {
             let level = &h.levels[l].level;
-            let data: Vec<Array4<f64>> = level
+            let local: Vec<Option<Array4<f64>>> = level
                 .patches
                 .par_iter()
                 .enumerate()
                 .map(|(i, p)| {
+                    if !level.is_local(i) {
+                        return None;
+                    }
                     let s = p.valid.size();
                     let mut out = Array4::zeros((names.len(), s[2] as usize, s[1] as usize, s[0] as usize));
                     physics.derive_plot_fields(p, &p.valid, &mut out);
@@ -419,18 +476,24 @@ impl PlotWriter<'_> {
                             }
                         }
                     }
-                    out
+                    Some(out)
                 })
                 .collect();
-            levels.push(PlotLevel {
-                geom: &h.geoms[l],
-                boxes: level.boxes(),
-                data,
-                step: h.steps_per_level[l],
-            });
+            // Gathered on rank 0, which writes the plotfile.
+            if let Some(data) = level.gather_to_root(local, names.len()) {
+                levels.push(PlotLevel {
+                    geom: &h.geoms[l],
+                    boxes: level.boxes(),
+                    data,
+                    step: h.steps_per_level[l],
+                });
+            }
         }
         let step = h.steps_per_level[0];
         let path = self.dir.join(format!("plt{step:05}"));
+        if levels.is_empty() {
+            return Ok(path);
+        }
         let job_info = format!(
             "==== AMReX-layout plotfile written by amr {} ====\ntitle = {}\nstep = {step}\ntime = {time:.17e}\nthreads = {}\n",
             env!("CARGO_PKG_VERSION"),
@@ -486,10 +549,11 @@ struct Checkpointer<'a> {
     deck: &'a str,
     next_time: Option<f64>,
     last_wall: Instant,
+    comm: Comm,
 }
 
 impl<'a> Checkpointer<'a> {
-    fn new(deck: &Deck, dir: &'a Path, resolved: &'a str, time: f64) -> Self {
+    fn new(deck: &Deck, dir: &'a Path, resolved: &'a str, time: f64, comm: Comm) -> Self {
         let o = &deck.output;
         Checkpointer {
             every_steps: o.checkpoint_every_steps,
@@ -502,6 +566,7 @@ impl<'a> Checkpointer<'a> {
                 .checkpoint_every_time
                 .map(|every| ((time / every).floor() + 1.0) * every),
             last_wall: Instant::now(),
+            comm,
         }
     }
 
@@ -515,24 +580,31 @@ impl<'a> Checkpointer<'a> {
             let every = self.every_time.expect("by_time implies an interval");
             self.next_time = Some(((time / every).floor() + 1.0) * every);
         }
-        let by_wall = self
-            .every_seconds
-            .is_some_and(|s| self.last_wall.elapsed().as_secs_f64() >= s);
+        // Wall clocks differ between ranks: all checkpoint when any one is due.
+        let by_wall = self.every_seconds.is_some()
+            && self.comm.any(
+                self.every_seconds
+                    .is_some_and(|s| self.last_wall.elapsed().as_secs_f64() >= s),
+            );
         any && (by_steps || by_time || by_wall || last_step)
     }
 
     /// Writes `DIR/chkNNNNN.h5` and deletes all but the newest `keep` checkpoints.
     fn write(&mut self, h: &Hierarchy, step: u64, next_plot_time: Option<f64>) -> Result<PathBuf, RunError> {
         let path = self.dir.join(format!("chk{step:05}.h5"));
+        self.last_wall = Instant::now();
+        // Gathered on rank 0, which writes the one file (serial HDF5: see ARCHITECTURE).
+        let Some(hierarchy) = h.state() else {
+            return Ok(path);
+        };
         let chk = amr::checkpoint::Checkpoint {
             program_version: env!("CARGO_PKG_VERSION").to_string(),
             deck: self.deck.to_string(),
             step,
             next_plot_time,
-            hierarchy: h.state(),
+            hierarchy,
         };
         amr::checkpoint::write_checkpoint(&path, &chk).map_err(Box::new)?;
-        self.last_wall = Instant::now();
         let mut existing: Vec<PathBuf> = std::fs::read_dir(self.dir)
             .map_err(io_error(self.dir))?
             .filter_map(|e| e.ok().map(|e| e.path()))

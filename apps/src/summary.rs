@@ -26,6 +26,19 @@ pub struct RunSummary {
     /// Cells each refinement criterion tagged, per level, summed over all regrids.
     pub tagged_cells: BTreeMap<String, Vec<u64>>,
     pub plotfiles: Vec<String>,
+    /// How the patches were spread over the MPI ranks (one rank without MPI).
+    pub ranks: RankSummary,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RankSummary {
+    pub ranks: usize,
+    /// Cells each rank owns at the end of the run, all levels.
+    pub cells_per_rank: Vec<u64>,
+    /// Largest over mean of `cells_per_rank` (1 is perfect balance).
+    pub imbalance: f64,
+    /// Wall time each rank spent in exchanges with other ranks, waiting included.
+    pub communication_seconds: Vec<f64>,
 }
 
 #[derive(Clone, Debug, Serialize)]

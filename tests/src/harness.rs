@@ -25,6 +25,7 @@ pub fn run(rel: &str, name: &str, overrides: &[String]) -> RunOutcome {
         record_integrals: true,
         restart: None,
         stop: None,
+        comm: Default::default(),
     };
     run_file(&input(rel), &options).unwrap_or_else(|e| panic!("{rel} failed: {e}"))
 }
@@ -60,6 +61,7 @@ pub fn run_text(name: &str, text: &str) -> RunOutcome {
         record_integrals: true,
         restart: None,
         stop: None,
+        comm: Default::default(),
     };
     run_file(&path, &options).unwrap_or_else(|e| panic!("{name}: {e}"))
 }

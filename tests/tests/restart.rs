@@ -17,6 +17,7 @@ fn run(out: &Path, restart: Option<PathBuf>, overrides: &[&str], threads: usize)
             record_integrals: false,
             restart,
             stop: None,
+            comm: Default::default(),
         };
         run_file(&input("verification/restart_2d.ron"), &options).map_err(|e| e.to_string())
     })

@@ -18,6 +18,7 @@ fn results_are_bit_identical_for_one_and_several_threads() {
                 record_integrals: false,
                 restart: None,
                 stop: None,
+                comm: Default::default(),
             };
             apps::run::run_file(&input("bench/uniform_2d.ron"), &options).unwrap()
         })
@@ -47,6 +48,7 @@ fn amr_runs_are_bit_identical_for_one_and_two_threads() {
                 record_integrals: false,
                 restart: None,
                 stop: None,
+                comm: Default::default(),
             };
             apps::run::run_file(&input("verification/amr_conservation_2d.ron"), &options).unwrap()
         })

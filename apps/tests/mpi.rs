@@ -1,0 +1,130 @@
+//! Distributed runs: the state after a run is the same bytes on 1, 2, 3 and 4 MPI ranks
+//! as in one process without MPI, and a checkpoint written on N ranks restarts on M.
+//! Needs the `mpi` feature and `mpirun` (MPICH; oversubscribed on a 2-core machine):
+//! `cargo test --release -p apps --features mpi --test mpi`.
+#![cfg(feature = "mpi")]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// A 2-D periodic shear layer on one level, 128 x 128 cells in 16 patches: every patch
+/// exchanges ghost cells with patches of other ranks, across periodic images too.
+const DECK: &str = "../inputs/bench/uniform_2d.ron";
+const SMALL: [&str; 2] = ["geometry.cells=[128, 128]", "amr.max_grid_size=32"];
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// `mpirun -n RANKS amr run DECK --quiet --out OUT ARGS...` with one thread per rank.
+fn mpirun(ranks: usize, out: &Path, args: &[&str]) -> std::process::Output {
+    Command::new("mpirun")
+        .args([
+            "-n",
+            &ranks.to_string(),
+            env!("CARGO_BIN_EXE_amr"),
+            "run",
+            DECK,
+            "--quiet",
+            "--out",
+        ])
+        .arg(out)
+        .args(SMALL)
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("mpirun starts (install MPICH: tools/install_system_packages.sh)")
+}
+
+fn succeed(ranks: usize, out: &Path, args: &[&str]) {
+    let o = mpirun(ranks, out, args);
+    assert!(
+        o.status.success(),
+        "{ranks} ranks failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// The data files of a plotfile's level 0.
+fn level0_data(plotfile: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(plotfile.join("Level_0"))
+        .expect("the plotfile has level 0")
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("Cell_D"))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no data in {}", plotfile.display());
+    files
+}
+
+/// The reference: the same deck in this process, without MPI.
+fn single_process_reference(name: &str, steps: u64) -> PathBuf {
+    let out = scratch(name);
+    let mut overrides: Vec<String> = SMALL.iter().map(|s| s.to_string()).collect();
+    overrides.push(format!("time.max_steps={steps}"));
+    let options = apps::run::RunOptions {
+        out: Some(out.clone()),
+        overrides,
+        quiet: true,
+        ..Default::default()
+    };
+    apps::run::run_file(Path::new(DECK), &options).expect("the single-process run");
+    out.join(format!("plt{steps:05}"))
+}
+
+#[test]
+fn one_to_four_ranks_give_the_single_process_bytes() {
+    let reference = level0_data(&single_process_reference("mpi-reference", 12));
+    for ranks in 1..=4 {
+        let out = scratch(&format!("mpi-{ranks}"));
+        succeed(ranks, &out, &["time.max_steps=12"]);
+        assert_eq!(
+            level0_data(&out.join("plt00012")),
+            reference,
+            "{ranks} ranks differ from one process"
+        );
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("run_summary.json")).unwrap()).unwrap();
+        let cells = summary["ranks"]["cells_per_rank"].as_array().unwrap();
+        assert_eq!(cells.len(), ranks);
+        assert_eq!(cells.iter().map(|c| c.as_u64().unwrap()).sum::<u64>(), 128 * 128);
+        // 16 equal patches: 4 ranks get 4 each; 3 ranks get 5, 5 and 6 at worst.
+        assert!(summary["ranks"]["imbalance"].as_f64().unwrap() <= 1.13, "{summary}");
+    }
+}
+
+#[test]
+fn a_checkpoint_of_two_ranks_restarts_on_three_to_the_same_bytes() {
+    let reference = level0_data(&single_process_reference("mpi-restart-reference", 16));
+    let first = scratch("mpi-restart-first");
+    succeed(2, &first, &["time.max_steps=8", "output.checkpoint_every_steps=8"]);
+    let checkpoint = first.join("chk00008.h5");
+    assert!(checkpoint.exists(), "no checkpoint in {}", first.display());
+    let second = scratch("mpi-restart-second");
+    succeed(
+        3,
+        &second,
+        &["time.max_steps=16", "--restart", checkpoint.to_str().unwrap()],
+    );
+    assert_eq!(level0_data(&second.join("plt00016")), reference);
+}
+
+#[test]
+fn refinement_on_several_ranks_is_refused_with_a_clear_message() {
+    let out = scratch("mpi-amr-refused");
+    let criteria = r#"amr.criteria=[(name: "jump", criterion: Gradient(field: "density", threshold: 0.1))]"#;
+    let o = mpirun(2, &out, &["amr.max_level=1", criteria, "time.max_steps=1"]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("several MPI ranks are not implemented yet"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
