@@ -61,6 +61,18 @@ pub struct BadCell {
     pub reason: &'static str,
 }
 
+impl BadCell {
+    /// Cell `cell`, whose `variable` has the unphysical `value` for `reason`.
+    pub fn new(cell: IntVect, variable: &str, value: f64, reason: &'static str) -> Self {
+        BadCell {
+            cell,
+            variable: variable.to_string(),
+            value,
+            reason,
+        }
+    }
+}
+
 impl fmt::Display for BadCell {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(

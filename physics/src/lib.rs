@@ -2,5 +2,6 @@
 //! [`amr::physics::PhysicsModule`]; the material library is shared by the solvers.
 
 pub mod euler;
+pub mod line_sweep;
 pub mod materials;
 pub mod solid;

@@ -16,14 +16,22 @@ pub mod layout;
 pub mod sweep;
 pub mod weno;
 
+use crate::line_sweep::LineSweep;
 use amr::component::ComponentInfo;
 use amr::patch::Patch;
 use amr::physics::{BadCell, FaceFluxes, PatchGeometry, PhysicsModule};
 use eos::{internal_energy, pressure, sound_speed_sq, StiffenedGas};
 use layout::{ALPHA, BETA, ENERGY, NSLOT, P, RHO, UN, UT1};
 use ndarray::Array4;
+use std::cell::Cell;
 
 const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
+
+thread_local! {
+    /// This thread's line work arrays, kept from call to call: `rhs` runs on every
+    /// patch every RK stage, and allocating them each time costs about 2 % of a run.
+    static LINE: Cell<Option<sweep::Line>> = const { Cell::new(None) };
+}
 
 /// A primitive state: density, velocity, pressure.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -117,27 +125,24 @@ impl Euler {
 
     /// Why the state `u` of cell `p` is not physical, if it is not.
     fn check_cell(&self, p: amr::IntVect, u: &[f64; NSLOT]) -> Option<BadCell> {
-        let bad = |variable: &str, value: f64, reason| {
-            Some(BadCell {
-                cell: p,
-                variable: variable.to_string(),
-                value,
-                reason,
-            })
-        };
         for (c, v) in u.iter().enumerate().take(self.components.len()) {
             if !v.is_finite() {
-                return bad(&self.components[c].name, *v, "not a finite number");
+                return Some(BadCell::new(p, &self.components[c].name, *v, "not a finite number"));
             }
         }
         if u[0] <= 0.0 {
-            return bad("density", u[0], "not positive");
+            return Some(BadCell::new(p, "density", u[0], "not positive"));
         }
         let w = self.primitive(u);
         let (alpha, beta) = self.mixture(u);
         let c2 = sound_speed_sq(w.rho, w.p, alpha, beta);
         if c2.is_nan() || c2 <= 0.0 {
-            return bad("pressure", w.p, "below the material's tension limit (p + p_inf <= 0)");
+            return Some(BadCell::new(
+                p,
+                "pressure",
+                w.p,
+                "below the material's tension limit (p + p_inf <= 0)",
+            ));
         }
         None
     }
@@ -177,126 +182,87 @@ impl Euler {
         let ncomp = self.components.len();
         let energy = self.energy_index();
         let data = state.data.as_slice().expect("patch data is contiguous");
-        let gsz = state.grown().size();
-        let gstride = [1, gsz[0] as usize, (gsz[0] * gsz[1]) as usize];
-        let gcomp = gstride[2] * gsz[2] as usize;
-        let vsz = state.valid.size().map(|v| v as usize);
-        let vstride = [1, vsz[0], vsz[0] * vsz[1]];
-        let vcomp = vstride[2] * vsz[2];
-        let ghost = state.ghost.map(|g| g as usize);
         let (alpha0, beta0) = (self.single.alpha(), self.single.beta());
         let rhs = rhs.as_slice_mut().expect("rhs is contiguous");
+        let mut line = LINE.take().unwrap_or_default();
 
         for d in 0..dim {
-            assert!(ghost[d] >= sweep::GHOST, "patch has too few ghost cells");
+            let lines = LineSweep::new(state, dim, d, sweep::GHOST);
             // Velocity components in the rotated frame: normal first.
-            let mut perm = [d, 0, 0];
-            let mut n = 1;
-            for a in 0..dim {
-                if a != d {
-                    perm[n] = a;
-                    n += 1;
-                }
-            }
-            let len = vsz[d];
-            let mut line = sweep::Line::default();
-            line.resize(len);
-            let mut fsz = vsz;
-            fsz[d] += 1;
-            let fstride = [1, fsz[0], fsz[0] * fsz[1]];
-            let fcomp = fstride[2] * fsz[2];
+            let perm = lines.perm;
+            line.resize(lines.len);
             let fdata = fluxes.axes[d].as_slice_mut().expect("flux array is contiguous");
             let inv_dx = 1.0 / geom.dx[d];
 
-            let mut tsz = vsz;
-            tsz[d] = 1;
-            for k in 0..tsz[2] {
-                for j in 0..tsz[1] {
-                    for i in 0..tsz[0] {
-                        let v = [i, j, k];
-                        // Grown offset of the first cell of the line (GHOST before valid).
-                        let mut g0 = 0;
-                        for a in 0..3 {
-                            let idx = if a == d {
-                                ghost[a] - sweep::GHOST
-                            } else {
-                                v[a] + ghost[a]
-                            };
-                            g0 += idx * gstride[a];
-                        }
-                        for m in 0..len + 2 * sweep::GHOST {
-                            let o = g0 + m * gstride[d];
-                            let rho = data[o];
-                            let inv_rho = 1.0 / rho;
-                            let cells = &mut line.cells;
-                            cells[RHO][m] = rho;
-                            let un = data[(1 + perm[0]) * gcomp + o] * inv_rho;
-                            cells[UN][m] = un;
-                            let mut v2 = un * un;
-                            for t in 0..NT {
-                                let ut = data[(1 + perm[1 + t]) * gcomp + o] * inv_rho;
-                                cells[UT1 + t][m] = ut;
-                                v2 += ut * ut;
-                            }
-                            let (alpha, beta) = if MULTI {
-                                (data[(dim + 2) * gcomp + o], data[(dim + 3) * gcomp + o])
-                            } else {
-                                (alpha0, beta0)
-                            };
-                            cells[ALPHA][m] = alpha;
-                            cells[BETA][m] = beta;
-                            let p = pressure(data[energy * gcomp + o] - 0.5 * rho * v2, alpha, beta);
-                            cells[P][m] = p;
-                            line.c2[m] = sound_speed_sq(rho, p, alpha, beta);
-                        }
-                        line.fluxes::<NT, MULTI>();
-                        let (flux, u_face) = (&line.flux, &line.u_face);
+            lines.for_each_line(|start| {
+                for m in 0..lines.len + 2 * sweep::GHOST {
+                    let o = start.grown + m * lines.step.grown;
+                    let rho = data[o];
+                    let inv_rho = 1.0 / rho;
+                    let cells = &mut line.cells;
+                    cells[RHO][m] = rho;
+                    let un = data[(1 + perm[0]) * lines.comp.grown + o] * inv_rho;
+                    cells[UN][m] = un;
+                    let mut v2 = un * un;
+                    for t in 0..NT {
+                        let ut = data[(1 + perm[1 + t]) * lines.comp.grown + o] * inv_rho;
+                        cells[UT1 + t][m] = ut;
+                        v2 += ut * ut;
+                    }
+                    let (alpha, beta) = if MULTI {
+                        (
+                            data[(dim + 2) * lines.comp.grown + o],
+                            data[(dim + 3) * lines.comp.grown + o],
+                        )
+                    } else {
+                        (alpha0, beta0)
+                    };
+                    cells[ALPHA][m] = alpha;
+                    cells[BETA][m] = beta;
+                    let p = pressure(data[energy * lines.comp.grown + o] - 0.5 * rho * v2, alpha, beta);
+                    cells[P][m] = p;
+                    line.c2[m] = sound_speed_sq(rho, p, alpha, beta);
+                }
+                line.fluxes::<NT, MULTI>();
+                let (flux, u_face) = (&line.flux, &line.u_face);
 
-                        // Slot of the rotated flux that feeds each stored component.
-                        let mut f0 = 0;
-                        let mut r0 = 0;
-                        for a in 0..3 {
-                            let idx = if a == d { 0 } else { v[a] };
-                            f0 += idx * fstride[a];
-                            r0 += idx * vstride[a];
-                        }
-                        for (f, fl) in flux.iter().enumerate() {
-                            let o = f0 + f * fstride[d];
-                            fdata[o] = fl[RHO];
-                            fdata[(1 + perm[0]) * fcomp + o] = fl[UN];
-                            for t in 0..NT {
-                                fdata[(1 + perm[1 + t]) * fcomp + o] = fl[UT1 + t];
-                            }
-                            fdata[energy * fcomp + o] = fl[ENERGY];
-                            if MULTI {
-                                fdata[(dim + 2) * fcomp + o] = fl[ALPHA];
-                                fdata[(dim + 3) * fcomp + o] = fl[BETA];
-                            }
-                        }
-                        for m in 0..len {
-                            let o = r0 + m * vstride[d];
-                            let (lo, hi) = (&flux[m], &flux[m + 1]);
-                            rhs[o] -= (hi[RHO] - lo[RHO]) * inv_dx;
-                            rhs[(1 + perm[0]) * vcomp + o] -= (hi[UN] - lo[UN]) * inv_dx;
-                            for t in 0..NT {
-                                rhs[(1 + perm[1 + t]) * vcomp + o] -= (hi[UT1 + t] - lo[UT1 + t]) * inv_dx;
-                            }
-                            rhs[energy * vcomp + o] -= (hi[ENERGY] - lo[ENERGY]) * inv_dx;
-                            if MULTI {
-                                // d(phi)/dt = -d(u phi)/dx + phi du/dx (Johnsen & Colonius 2006).
-                                let du = (u_face[m + 1] - u_face[m]) * inv_dx;
-                                let cell = m + sweep::GHOST;
-                                rhs[(dim + 2) * vcomp + o] +=
-                                    -(hi[ALPHA] - lo[ALPHA]) * inv_dx + line.cells[ALPHA][cell] * du;
-                                rhs[(dim + 3) * vcomp + o] +=
-                                    -(hi[BETA] - lo[BETA]) * inv_dx + line.cells[BETA][cell] * du;
-                            }
-                        }
+                // Slot of the rotated flux that feeds each stored component.
+                for (f, fl) in flux.iter().enumerate() {
+                    let o = start.face + f * lines.step.face;
+                    fdata[o] = fl[RHO];
+                    fdata[(1 + perm[0]) * lines.comp.face + o] = fl[UN];
+                    for t in 0..NT {
+                        fdata[(1 + perm[1 + t]) * lines.comp.face + o] = fl[UT1 + t];
+                    }
+                    fdata[energy * lines.comp.face + o] = fl[ENERGY];
+                    if MULTI {
+                        fdata[(dim + 2) * lines.comp.face + o] = fl[ALPHA];
+                        fdata[(dim + 3) * lines.comp.face + o] = fl[BETA];
                     }
                 }
-            }
-            debug_assert!(ncomp * fcomp == fdata.len());
+                for m in 0..lines.len {
+                    let o = start.cell + m * lines.step.cell;
+                    let (lo, hi) = (&flux[m], &flux[m + 1]);
+                    rhs[o] -= (hi[RHO] - lo[RHO]) * inv_dx;
+                    rhs[(1 + perm[0]) * lines.comp.cell + o] -= (hi[UN] - lo[UN]) * inv_dx;
+                    for t in 0..NT {
+                        rhs[(1 + perm[1 + t]) * lines.comp.cell + o] -= (hi[UT1 + t] - lo[UT1 + t]) * inv_dx;
+                    }
+                    rhs[energy * lines.comp.cell + o] -= (hi[ENERGY] - lo[ENERGY]) * inv_dx;
+                    if MULTI {
+                        // d(phi)/dt = -d(u phi)/dx + phi du/dx (Johnsen & Colonius 2006).
+                        let du = (u_face[m + 1] - u_face[m]) * inv_dx;
+                        let cell = m + sweep::GHOST;
+                        rhs[(dim + 2) * lines.comp.cell + o] +=
+                            -(hi[ALPHA] - lo[ALPHA]) * inv_dx + line.cells[ALPHA][cell] * du;
+                        rhs[(dim + 3) * lines.comp.cell + o] +=
+                            -(hi[BETA] - lo[BETA]) * inv_dx + line.cells[BETA][cell] * du;
+                    }
+                }
+            });
+            debug_assert!(ncomp * lines.comp.face == fdata.len());
         }
+        LINE.set(Some(line));
     }
 }
 

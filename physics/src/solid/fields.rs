@@ -36,18 +36,10 @@ pub fn check_state(solid: &Solid, state: &Patch) -> Result<(), BadCell> {
         if first.is_some() {
             return;
         }
-        let bad = |variable: &str, value: f64, reason| {
-            Some(BadCell {
-                cell: p,
-                variable: variable.to_string(),
-                value,
-                reason,
-            })
-        };
         first = if let Some(c) = (0..ncomp).find(|&c| !u[c].is_finite()) {
-            bad(&solid.components[c].name, u[c], "not a finite number")
+            Some(BadCell::new(p, &solid.components[c].name, u[c], "not a finite number"))
         } else if u[0] <= 0.0 {
-            bad("density", u[0], "not positive")
+            Some(BadCell::new(p, "density", u[0], "not positive"))
         } else {
             let c = CellState::new(&solid.layout, u);
             let pressure = solid.pressure(c.rho, c.e);
@@ -55,11 +47,12 @@ pub fn check_state(solid: &Solid, state: &Patch) -> Result<(), BadCell> {
             if cl2 > 0.0 {
                 None
             } else {
-                bad(
+                Some(BadCell::new(
+                    p,
                     "pressure",
                     pressure,
                     "beyond the material's tension limit (no sound speed)",
-                )
+                ))
             }
         };
     });

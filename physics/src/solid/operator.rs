@@ -6,9 +6,17 @@ use super::layout::{line_slots, stress_slots, EEL, ENERGY, EPL, EPS, NSLOT, P, R
 use super::sources::{add_sources, VelocityGradients};
 use super::sweep::{Line, GHOST};
 use super::Solid;
+use crate::line_sweep::LineSweep;
 use amr::patch::Patch;
 use amr::physics::{FaceFluxes, PatchGeometry};
 use ndarray::Array4;
+use std::cell::Cell;
+
+thread_local! {
+    /// This thread's line work arrays, kept from call to call: `rhs` runs on every
+    /// patch every RK stage, and allocating them each time costs about 2 % of a run.
+    static LINE: Cell<Option<Line>> = const { Cell::new(None) };
+}
 
 /// dU/dt on the valid cells of `state` and the face fluxes; `NT` = dim - 1.
 pub fn rhs<const NT: usize>(
@@ -22,27 +30,15 @@ pub fn rhs<const NT: usize>(
     let layout = solid.layout;
     let dim = layout.dim;
     let data = state.data.as_slice().expect("patch data is contiguous");
-    let gsz = state.grown().size();
-    let gstride = [1, gsz[0] as usize, (gsz[0] * gsz[1]) as usize];
-    let gcomp = gstride[2] * gsz[2] as usize;
-    let vsz = state.valid.size().map(|v| v as usize);
-    let vstride = [1, vsz[0], vsz[0] * vsz[1]];
-    let vcomp = vstride[2] * vsz[2];
-    let ghost = state.ghost.map(|g| g as usize);
-    let mut gradients = VelocityGradients::new(vsz[0] * vsz[1] * vsz[2]);
+    let ncells = state.valid.num_cells() as usize;
+    let mut gradients = VelocityGradients::new(ncells);
     let rhs_data = rhs.as_slice_mut().expect("rhs is contiguous");
+    let mut line = LINE.take().unwrap_or_default();
 
     for d in 0..dim {
-        assert!(ghost[d] >= GHOST, "patch has too few ghost cells");
+        let lines = LineSweep::new(state, dim, d, GHOST);
         // Axes of the rotated frame: normal first.
-        let mut perm = [d, 0, 0];
-        let mut n = 1;
-        for a in 0..dim {
-            if a != d {
-                perm[n] = a;
-                n += 1;
-            }
-        }
+        let perm = lines.perm;
         // Storage component of every rotated slot (momenta, stresses, the rest).
         let mut slot_comp = [usize::MAX; NSLOT];
         slot_comp[RHO] = 0;
@@ -61,69 +57,44 @@ pub fn rhs<const NT: usize>(
         slot_comp[EEL] = layout.elastic_energy;
         let slots = line_slots::<NT>();
 
-        let len = vsz[d];
-        let mut line = Line::default();
-        line.resize(len);
-        let mut fsz = vsz;
-        fsz[d] += 1;
-        let fstride = [1, fsz[0], fsz[0] * fsz[1]];
-        let fcomp = fstride[2] * fsz[2];
+        line.resize(lines.len);
         let fdata = fluxes.axes[d].as_slice_mut().expect("flux array is contiguous");
         let inv_dx = 1.0 / geom.dx[d];
 
-        let mut tsz = vsz;
-        tsz[d] = 1;
-        for k in 0..tsz[2] {
-            for j in 0..tsz[1] {
-                for i in 0..tsz[0] {
-                    let v = [i, j, k];
-                    // Grown offset of the first cell of the line (GHOST before valid).
-                    let mut g0 = 0;
-                    for a in 0..3 {
-                        let idx = if a == d { ghost[a] - GHOST } else { v[a] + ghost[a] };
-                        g0 += idx * gstride[a];
-                    }
-                    for m in 0..len + 2 * GHOST {
-                        let o = g0 + m * gstride[d];
-                        gather_cell::<NT>(solid, &mut line, m, data, o, gcomp, &slot_comp);
-                    }
-                    line.fluxes::<NT>(solid);
+        lines.for_each_line(|start| {
+            for m in 0..lines.len + 2 * GHOST {
+                let o = start.grown + m * lines.step.grown;
+                gather_cell::<NT>(solid, &mut line, m, data, o, lines.comp.grown, &slot_comp);
+            }
+            line.fluxes::<NT>(solid);
 
-                    let mut f0 = 0;
-                    let mut r0 = 0;
-                    for a in 0..3 {
-                        let idx = if a == d { 0 } else { v[a] };
-                        f0 += idx * fstride[a];
-                        r0 += idx * vstride[a];
-                    }
-                    for (f, fl) in line.flux.iter().enumerate() {
-                        let o = f0 + f * fstride[d];
-                        for &s in slots {
-                            fdata[slot_comp[s] * fcomp + o] = fl[s];
-                        }
-                    }
-                    for m in 0..len {
-                        let o = r0 + m * vstride[d];
-                        let (lo, hi) = (&line.flux[m], &line.flux[m + 1]);
-                        for &s in slots {
-                            rhs_data[slot_comp[s] * vcomp + o] -= (hi[s] - lo[s]) * inv_dx;
-                        }
-                        let (vlo, vhi) = (&line.velocity[m], &line.velocity[m + 1]);
-                        for a in 0..=NT {
-                            gradients.set(o, perm[a], d, (vhi[a] - vlo[a]) * inv_dx);
-                        }
-                    }
+            for (f, fl) in line.flux.iter().enumerate() {
+                let o = start.face + f * lines.step.face;
+                for &s in slots {
+                    fdata[slot_comp[s] * lines.comp.face + o] = fl[s];
                 }
             }
-        }
+            for m in 0..lines.len {
+                let o = start.cell + m * lines.step.cell;
+                let (lo, hi) = (&line.flux[m], &line.flux[m + 1]);
+                for &s in slots {
+                    rhs_data[slot_comp[s] * lines.comp.cell + o] -= (hi[s] - lo[s]) * inv_dx;
+                }
+                let (vlo, vhi) = (&line.velocity[m], &line.velocity[m + 1]);
+                for a in 0..=NT {
+                    gradients.set(o, perm[a], d, (vhi[a] - vlo[a]) * inv_dx);
+                }
+            }
+        });
         // Components no flux carries (the plastic strain rate) have zero flux.
         for c in 0..layout.ncomp {
             if !slots.iter().any(|&s| slot_comp[s] == c) {
-                fdata[c * fcomp..(c + 1) * fcomp].fill(0.0);
+                fdata[c * lines.comp.face..(c + 1) * lines.comp.face].fill(0.0);
             }
         }
     }
-    add_sources(solid, state, &gradients, rhs_data, vcomp);
+    LINE.set(Some(line));
+    add_sources(solid, state, &gradients, rhs_data, ncells);
 }
 
 /// Fills slot arrays of cell `m` of `line` from the storage at offset `o`: the rotated
