@@ -10,6 +10,7 @@
 //! ghost cells (which coarser levels or boundary conditions filled consistently).
 
 use crate::boxops::{box_difference, subtract_all};
+use crate::comm::{route, Comm};
 use crate::component::ComponentInfo;
 use crate::exchange::periodic_shifts;
 use crate::geometry::{Geometry, IndexBox};
@@ -125,24 +126,90 @@ impl CoarseFinePlan {
         })
     }
 
-    /// Fills the planned regions of all `fine` patches; see [`CoarseFinePlan::fill_patch`].
-    pub fn fill(
+    /// Collective: the coarse pieces that other ranks own for the regions of this rank's
+    /// fine patches, blended in time (`old + alpha (new - old)`) by their owners, the
+    /// same arithmetic as a local blend. Patch `i` of the fine level is rank
+    /// `fine_owners[i]`'s, coarse patch `j` rank `coarse_owners[j]`'s.
+    #[allow(clippy::too_many_arguments)]
+    pub fn gather_remote(
         &self,
-        fine: &mut [Patch],
+        fine_owners: &[usize],
+        coarse_owners: &[usize],
         coarse_old: &[Patch],
         coarse_new: &[Patch],
         alpha: f64,
+        ncomp: usize,
+        comm: &Comm,
+    ) -> RemoteSources {
+        let mut remote = RemoteSources::default();
+        if comm.size() == 1 {
+            return remote;
+        }
+        let mut blocks = Vec::new();
+        for (i, regions) in self.regions.iter().enumerate() {
+            for (r, region) in regions.iter().enumerate() {
+                for (s, (j, piece)) in region.sources.iter().enumerate() {
+                    if fine_owners[i] != coarse_owners[*j] {
+                        blocks.push(((i, r, s), *j, *piece));
+                    }
+                }
+            }
+        }
+        route(
+            comm,
+            blocks.len(),
+            |b| coarse_owners[blocks[b].1],
+            |b| fine_owners[blocks[b].0 .0],
+            |b| ncomp * blocks[b].2.num_cells() as usize,
+            |b, out| {
+                let (_, j, piece) = blocks[b];
+                let mut blended = Patch::with_storage(piece, [0; 3], ncomp, Vec::new());
+                blended.blend_from(&coarse_old[j], &coarse_new[j], alpha, &piece);
+                out.extend(blended.data.iter());
+            },
+            |b, values| {
+                remote.blocks.insert(blocks[b].0, values.to_vec());
+            },
+        );
+        remote
+    }
+
+    /// Fills the planned regions of all of this rank's `fine` patches (patch `i` is rank
+    /// `fine_owners[i]`'s); see [`CoarseFinePlan::fill_patch`]. Collective.
+    #[allow(clippy::too_many_arguments)]
+    pub fn fill(
+        &self,
+        fine: &mut [Patch],
+        fine_owners: &[usize],
+        coarse_old: &[Patch],
+        coarse_new: &[Patch],
+        coarse_owners: &[usize],
+        alpha: f64,
         dim: usize,
         comps: &[ComponentInfo],
+        comm: &Comm,
     ) {
+        let remote = self.gather_remote(
+            fine_owners,
+            coarse_owners,
+            coarse_old,
+            coarse_new,
+            alpha,
+            comps.len(),
+            comm,
+        );
+        let me = comm.rank();
         fine.par_iter_mut()
             .enumerate()
-            .for_each(|(i, patch)| self.fill_patch(i, patch, coarse_old, coarse_new, alpha, dim, comps));
+            .filter(|(i, _)| fine_owners[*i] == me)
+            .for_each(|(i, patch)| self.fill_patch(i, patch, coarse_old, coarse_new, alpha, dim, comps, &remote));
     }
 
     /// Fills the planned regions of fine patch `i` from coarse data at a time between
     /// two coarse states: `old + alpha (new - old)`, exactly `old` at alpha = 0 and
     /// exactly `new` at alpha = 1 (pass the same patches twice when there is one state).
+    /// Pieces of other ranks' coarse patches come from `remote`
+    /// ([`CoarseFinePlan::gather_remote`], for the same time).
     #[allow(clippy::too_many_arguments)]
     pub fn fill_patch(
         &self,
@@ -153,20 +220,31 @@ impl CoarseFinePlan {
         alpha: f64,
         dim: usize,
         comps: &[ComponentInfo],
+        remote: &RemoteSources,
     ) {
         let ncomp = comps.len();
         let mut storage = SCRATCH.take();
-        for r in &self.regions[i] {
-            // The sources tile `r.coarse`, so every scratch value is overwritten.
-            let mut scratch = Patch::with_storage(r.coarse, [0; 3], ncomp, storage);
-            for (j, piece) in &r.sources {
-                scratch.blend_from(&coarse_old[*j], &coarse_new[*j], alpha, piece);
+        for (r, region) in self.regions[i].iter().enumerate() {
+            // The sources tile `region.coarse`, so every scratch value is overwritten.
+            let mut scratch = Patch::with_storage(region.coarse, [0; 3], ncomp, storage);
+            for (s, (j, piece)) in region.sources.iter().enumerate() {
+                match remote.blocks.get(&(i, r, s)) {
+                    Some(values) => scratch.scatter(piece, values),
+                    None => scratch.blend_from(&coarse_old[*j], &coarse_new[*j], alpha, piece),
+                }
             }
-            prolong(&scratch, patch, &r.fine, self.ratio, dim, comps);
+            prolong(&scratch, patch, &region.fine, self.ratio, dim, comps);
             storage = scratch.into_storage();
         }
         SCRATCH.set(storage);
     }
+}
+
+/// Coarse pieces received from other ranks for one fill, by (fine patch, region,
+/// source) of the plan.
+#[derive(Debug, Default)]
+pub struct RemoteSources {
+    blocks: std::collections::HashMap<(usize, usize, usize), Vec<f64>>,
 }
 
 /// Moves the parts of `remaining` inside `source` into `sources` as pieces of patch `j`.

@@ -59,6 +59,52 @@ pub trait Communicator: Send + Sync {
     }
 }
 
+/// Moves blocks of values between ranks, all ranks calling together with the same
+/// list: block `b` (of `0..n`) goes from rank `from(b)` to rank `to(b)` and has `len(b)`
+/// values. This rank packs the blocks it sends (`pack(b, out)` appends their values) and
+/// receives the blocks sent to it (`unpack(b, values)`), both in the order of the list,
+/// which is how the sender's packing meets the receiver's unpacking without any other
+/// message. Blocks whose both ends are this rank are packed and unpacked here.
+pub fn route(
+    comm: &Comm,
+    n: usize,
+    from: impl Fn(usize) -> usize,
+    to: impl Fn(usize) -> usize,
+    len: impl Fn(usize) -> usize,
+    mut pack: impl FnMut(usize, &mut Vec<f64>),
+    mut unpack: impl FnMut(usize, &[f64]),
+) {
+    let me = comm.rank();
+    let mut outgoing = vec![Vec::new(); comm.size()];
+    let mut here = Vec::new();
+    for b in 0..n {
+        if from(b) != me {
+            continue;
+        }
+        if to(b) == me {
+            here.clear();
+            pack(b, &mut here);
+            unpack(b, &here);
+        } else {
+            pack(b, &mut outgoing[to(b)]);
+        }
+    }
+    if comm.size() == 1 {
+        return;
+    }
+    let incoming = comm.exchange(outgoing);
+    let mut read = vec![0usize; comm.size()];
+    for b in 0..n {
+        let src = from(b);
+        if to(b) != me || src == me {
+            continue;
+        }
+        let k = len(b);
+        unpack(b, &incoming[src][read[src]..read[src] + k]);
+        read[src] += k;
+    }
+}
+
 /// A shared handle to the communicator, cheap to clone into every level.
 #[derive(Clone)]
 pub struct Comm(pub Arc<dyn Communicator>);

@@ -3,19 +3,20 @@
 //! Where a coarse cell borders a fine patch, the coarse update used the coarse flux
 //! through the shared face; the fine level's fluxes through the same face, summed over
 //! its RK stages and subcycles, are the better ones. The register keeps, per coarse face
-//! on a fine patch boundary, delta = sum(fine dt F area-averaged) - (coarse dt F), and
-//! reflux adds -/+ delta / dx to the coarse cell outside the fine patch. Only conserved
-//! components are refluxed. Coarse cells under fine patches need no correction: average
-//! down overwrites them.
+//! on a fine patch boundary, the fine sum (dt F area-averaged, accumulated by the fine
+//! patch's rank) and the coarse flux (dt F, by the rank of the coarse patch inside), and
+//! reflux adds -/+ (fine - coarse) / dx to the coarse cell outside the fine patch, on
+//! that cell's rank, which receives both parts. Keeping the parts apart until then
+//! fixes the order of the additions, so the result is the same on any rank count.
+//! Only conserved components are refluxed. Coarse cells under fine patches need no
+//! correction: average down overwrites them.
 
+use crate::comm::Comm;
 use crate::exchange::periodic_shifts;
 use crate::geometry::{Geometry, IndexBox, IntVect};
 use crate::patch::Patch;
 use crate::physics::FaceFluxes;
 use rayon::prelude::*;
-
-/// Flux registers work on one rank's patches (refluxing across ranks is not built yet).
-const LOCAL: &str = "the patch is this rank's";
 
 /// One coarse face on the boundary of a fine patch.
 #[derive(Clone, Debug)]
@@ -39,8 +40,10 @@ struct Face {
 #[derive(Clone, Debug)]
 pub struct FluxRegister {
     faces: Vec<Face>,
-    /// `delta[face * nconserved + n]` for the n-th conserved component.
-    delta: Vec<f64>,
+    /// `fine[face * nconserved + n]`: the fine sum of the n-th conserved component.
+    fine: Vec<f64>,
+    /// `coarse[face * nconserved + n]`: the coarse flux.
+    coarse: Vec<f64>,
     conserved: Vec<usize>,
     ratio: i64,
     dim: usize,
@@ -123,10 +126,11 @@ impl FluxRegister {
                 faces
             })
             .collect();
-        let delta = vec![0.0; faces.len() * conserved.len()];
+        let fine = vec![0.0; faces.len() * conserved.len()];
         FluxRegister {
             faces,
-            delta,
+            coarse: fine.clone(),
+            fine,
             conserved,
             ratio,
             dim,
@@ -135,34 +139,40 @@ impl FluxRegister {
 
     /// Forgets all accumulated fluxes (at the start of a coarse step).
     pub fn reset(&mut self) {
-        self.delta.fill(0.0);
+        self.fine.fill(0.0);
+        self.coarse.fill(0.0);
     }
 
-    /// Subtracts the coarse level's step-integrated fluxes (`sums[j]` of coarse patch
-    /// `j`, whose valid boxes are `coarse_boxes`).
+    /// Records the coarse level's step-integrated fluxes (`sums[j]` of coarse patch `j`,
+    /// whose valid boxes are `coarse_boxes`; `None` for other ranks' patches).
     pub fn add_coarse(&mut self, sums: &[Option<&FaceFluxes>], coarse_boxes: &[IndexBox]) {
         let conserved = &self.conserved;
-        faces_and_deltas(&self.faces, &mut self.delta, conserved.len()).for_each(|(face, delta)| {
-            let lo = coarse_boxes[face.inside_patch].lo;
-            let a = &sums[face.inside_patch].expect(LOCAL).axes[face.axis];
-            let (i, j, k) = local(face.face, lo);
-            for (d, &c) in delta.iter_mut().zip(conserved) {
-                *d -= a[[c, k, j, i]];
+        faces_and_parts(&self.faces, &mut self.coarse, conserved.len()).for_each(|(face, part)| {
+            let Some(a) = sums[face.inside_patch] else {
+                return;
+            };
+            let a = &a.axes[face.axis];
+            let (i, j, k) = local(face.face, coarse_boxes[face.inside_patch].lo);
+            for (d, &c) in part.iter_mut().zip(conserved) {
+                *d += a[[c, k, j, i]];
             }
         });
     }
 
-    /// Adds a fine step's integrated fluxes (`sums[i]` of fine patch `i`), averaged over
-    /// the fine faces under each coarse face.
+    /// Adds a fine step's integrated fluxes (`sums[i]` of fine patch `i`, `None` for
+    /// other ranks' patches), averaged over the fine faces under each coarse face.
     pub fn add_fine(&mut self, sums: &[Option<&FaceFluxes>], fine_boxes: &[IndexBox]) {
         let dim = self.dim;
         let r = self.ratio;
         let subfaces = r.pow(dim as u32 - 1);
         let weight = 1.0 / subfaces as f64;
         let conserved = &self.conserved;
-        faces_and_deltas(&self.faces, &mut self.delta, conserved.len()).for_each(|(face, delta)| {
+        faces_and_parts(&self.faces, &mut self.fine, conserved.len()).for_each(|(face, part)| {
+            let Some(a) = sums[face.fine_patch] else {
+                return;
+            };
+            let a = &a.axes[face.axis];
             let lo = fine_boxes[face.fine_patch].lo;
-            let a = &sums[face.fine_patch].expect(LOCAL).axes[face.axis];
             for s in 0..subfaces {
                 // The s-th fine face under the coarse one: offsets on the transverse axes.
                 let mut p = face.fine_face;
@@ -172,36 +182,77 @@ impl FluxRegister {
                     rest /= r;
                 }
                 let (i, j, k) = local(p, lo);
-                for (d, &c) in delta.iter_mut().zip(conserved) {
+                for (d, &c) in part.iter_mut().zip(conserved) {
                     *d += weight * a[[c, k, j, i]];
                 }
             }
         });
     }
 
-    /// Applies the corrections to the coarse cells outside the fine patches.
-    pub fn reflux(&self, coarse: &mut [Patch], dx: [f64; 3]) {
+    /// Applies the corrections to this rank's coarse cells outside the fine patches
+    /// (collective): each face's fine part comes from the fine patch's rank
+    /// (`fine_owners`), its coarse part from the rank of the coarse patch inside
+    /// (`coarse_owners`), both to the rank of the corrected cell.
+    pub fn reflux(
+        &self,
+        coarse: &mut [Patch],
+        coarse_owners: &[usize],
+        fine_owners: &[usize],
+        comm: &Comm,
+        dx: [f64; 3],
+    ) {
         let nc = self.conserved.len();
-        for (f, face) in self.faces.iter().enumerate() {
-            if let Some((patch, cell)) = face.target {
-                let scale = face.sign / dx[face.axis];
-                for (n, &c) in self.conserved.iter().enumerate() {
-                    let v = coarse[patch].get(c, cell) + scale * self.delta[f * nc + n];
-                    coarse[patch].set(c, cell, v);
+        let targets: Vec<(usize, usize, IntVect)> = self
+            .faces
+            .iter()
+            .enumerate()
+            .filter_map(|(f, face)| face.target.map(|(patch, cell)| (f, patch, cell)))
+            .collect();
+        // Block 2k: the fine part of target k's face; block 2k + 1: its coarse part.
+        let mut received = vec![0.0; 2 * targets.len() * nc];
+        crate::comm::route(
+            comm,
+            2 * targets.len(),
+            |b| {
+                let face = &self.faces[targets[b / 2].0];
+                if b % 2 == 0 {
+                    fine_owners[face.fine_patch]
+                } else {
+                    coarse_owners[face.inside_patch]
                 }
+            },
+            |b| coarse_owners[targets[b / 2].1],
+            |_| nc,
+            |b, out| {
+                let f = targets[b / 2].0;
+                let part = if b % 2 == 0 { &self.fine } else { &self.coarse };
+                out.extend_from_slice(&part[f * nc..(f + 1) * nc]);
+            },
+            |b, values| received[b * nc..(b + 1) * nc].copy_from_slice(values),
+        );
+        let me = comm.rank();
+        for (k, &(f, patch, cell)) in targets.iter().enumerate() {
+            if coarse_owners[patch] != me {
+                continue;
+            }
+            let scale = self.faces[f].sign / dx[self.faces[f].axis];
+            for (n, &c) in self.conserved.iter().enumerate() {
+                let delta = received[2 * k * nc + n] - received[(2 * k + 1) * nc + n];
+                let v = coarse[patch].get(c, cell) + scale * delta;
+                coarse[patch].set(c, cell, v);
             }
         }
     }
 }
 
-/// Every face with its deltas (`nc` each), in parallel: faces are independent, so the
-/// sums do not depend on the thread count.
-fn faces_and_deltas<'a>(
+/// Every face with its part (`nc` values each), in parallel: faces are independent, so
+/// the sums do not depend on the thread count.
+fn faces_and_parts<'a>(
     faces: &'a [Face],
-    delta: &'a mut [f64],
+    part: &'a mut [f64],
     nc: usize,
 ) -> impl IndexedParallelIterator<Item = (&'a Face, &'a mut [f64])> {
-    faces.par_iter().zip(delta.par_chunks_mut(nc.max(1))).with_min_len(256)
+    faces.par_iter().zip(part.par_chunks_mut(nc.max(1))).with_min_len(256)
 }
 
 /// `(i, j, k)` of face or cell `p` relative to a box's low corner.

@@ -17,11 +17,11 @@
 use crate::boundary::Boundaries;
 use crate::boxops::chop_aligned;
 use crate::cluster::{distribute, make_fine_boxes, morton_order, RegridParams, TagBitmap};
-use crate::coarse_fine::{CoarseFinePlan, NestingError};
+use crate::coarse_fine::{CoarseFinePlan, NestingError, RemoteSources};
 use crate::comm::Comm;
 use crate::component::ComponentInfo;
 use crate::geometry::{Geometry, IndexBox};
-use crate::integrator::{advance_level, max_dt, patch_geometry, StepFailure, StepWork};
+use crate::integrator::{advance_level, max_dt, patch_geometry, StageFill, StepFailure, StepWork};
 use crate::interpolate::restrict;
 use crate::level::Level;
 use crate::patch::Patch;
@@ -84,8 +84,6 @@ pub enum HierarchyError {
     Nesting(#[from] NestingError),
     #[error("refinement criterion `{name}`: {reason}")]
     Criterion { name: String, reason: String },
-    #[error("{0}")]
-    Unsupported(String),
 }
 
 /// A criterion's name and its flags on every patch of a level (valid cells, x fastest).
@@ -125,13 +123,6 @@ impl<'a> Hierarchy<'a> {
         bcs: Boundaries,
         comm: Comm,
     ) -> Result<Self, HierarchyError> {
-        if comm.size() > 1 && params.max_level > 0 {
-            return Err(HierarchyError::Unsupported(
-                "several refinement levels on several MPI ranks are not implemented yet: run AMR decks on one rank \
-                 (rayon threads), or set amr.max_level=0"
-                    .into(),
-            ));
-        }
         let mut geoms = vec![geom0];
         for l in 0..params.max_level {
             let g = geoms[l].refine(params.ref_ratios[l]);
@@ -434,20 +425,18 @@ impl<'a> Hierarchy<'a> {
         {
             let (coarser, rest) = self.levels.split_at_mut(l);
             let this = &mut rest[0];
-            let fill = patch_ghost_fill(
+            let mut fill = LevelFill::new(
                 this.coarse_fill.as_ref(),
                 coarser.last(),
+                &this.level,
                 &self.bcs,
                 &self.comps,
-                this.level.geom.dim,
             );
-            let geom = this.level.geom.clone();
-            let fill = |i: usize, p: &mut Patch, time: f64| fill(i, p, time, &geom);
             advance_level(
                 &mut this.level,
                 l,
                 physics,
-                &fill,
+                &mut fill,
                 t,
                 dt,
                 &mut this.start,
@@ -506,11 +495,16 @@ impl<'a> Hierarchy<'a> {
             }
             let start = std::time::Instant::now();
             let dx = self.geoms[l].dx();
-            let lev = &mut self.levels[l];
-            lev.register
-                .as_ref()
-                .expect("register")
-                .reflux(&mut lev.level.patches, dx);
+            let (coarser, finer) = self.levels.split_at_mut(l + 1);
+            let lev = &mut coarser[l];
+            let fine_owners = &finer[0].level.owners;
+            lev.register.as_ref().expect("register").reflux(
+                &mut lev.level.patches,
+                &lev.level.owners,
+                fine_owners,
+                &self.comm,
+                dx,
+            );
             lev.has_old = false;
             self.average_down(l + 1);
             self.timers.reflux += start.elapsed();
@@ -523,15 +517,52 @@ impl<'a> Hierarchy<'a> {
         let ratio = self.params.ref_ratios[l - 1];
         let dim = self.geoms[l].dim;
         let (coarser, rest) = self.levels.split_at_mut(l);
-        let fine = &rest[0].level.patches;
-        coarser[l - 1].level.patches.par_iter_mut().for_each(|c| {
-            for f in fine {
+        let fine = &rest[0].level;
+        let coarse = &mut coarser[l - 1].level;
+        let me = self.comm.rank();
+        // Pairs on one rank restrict in place, in parallel over the coarse patches.
+        let (fine_owners, coarse_owners) = (&fine.owners, coarse.owners.clone());
+        coarse
+            .patches
+            .par_iter_mut()
+            .enumerate()
+            .filter(|(j, _)| coarse_owners[*j] == me)
+            .for_each(|(_, c)| {
+                for (f, _) in fine.patches.iter().zip(fine_owners).filter(|(_, &o)| o == me) {
+                    let region = f.valid.coarsen(ratio, dim).intersect(&c.valid);
+                    if !region.is_empty() {
+                        restrict(f, c, &region, ratio, dim);
+                    }
+                }
+            });
+        if self.comm.size() == 1 {
+            return;
+        }
+        // Pairs across ranks: the fine patch's owner restricts and sends the averages.
+        let mut pairs = Vec::new();
+        for (i, f) in fine.patches.iter().enumerate() {
+            for (j, c) in coarse.patches.iter().enumerate() {
                 let region = f.valid.coarsen(ratio, dim).intersect(&c.valid);
-                if !region.is_empty() {
-                    restrict(f, c, &region, ratio, dim);
+                if !region.is_empty() && fine_owners[i] != coarse_owners[j] {
+                    pairs.push((i, j, region));
                 }
             }
-        });
+        }
+        let ncomp = self.comps.len();
+        crate::comm::route(
+            &self.comm,
+            pairs.len(),
+            |k| fine_owners[pairs[k].0],
+            |k| coarse_owners[pairs[k].1],
+            |k| ncomp * pairs[k].2.num_cells() as usize,
+            |k, out| {
+                let (i, _, region) = pairs[k];
+                let mut averages = Patch::with_storage(region, [0; 3], ncomp, Vec::new());
+                restrict(&fine.patches[i], &mut averages, &region, ratio, dim);
+                out.extend(averages.data.iter());
+            },
+            |k, values| coarse.patches[pairs[k].1].scatter(&pairs[k].2, values),
+        );
     }
 
     /// Tags of level `l` (ghost cells filled) at time `t` from every criterion that
@@ -552,9 +583,10 @@ impl<'a> Hierarchy<'a> {
         let mut grow = [0; 3];
         grow[..geom.dim].fill(self.params.regrid.n_error_buf);
         let mut tags = TagBitmap::new(bbox.grow(grow).intersect(&geom.domain));
-        for (name, patches) in per_criterion {
+        let mut counts = Vec::new();
+        for (_, patches) in &per_criterion {
             let mut count = 0;
-            for (patch, flags) in self.levels[l].level.patches.iter().zip(&patches) {
+            for (patch, flags) in self.levels[l].level.patches.iter().zip(patches) {
                 let (lo, s) = (patch.valid.lo, patch.valid.size());
                 for (i, _) in flags.iter().enumerate().filter(|(_, &flag)| flag) {
                     let i = i as i64;
@@ -562,7 +594,21 @@ impl<'a> Hierarchy<'a> {
                     count += 1;
                 }
             }
-            self.tag_counts.get_mut(&name).expect("every criterion is counted")[l] += count;
+            counts.push(count);
+        }
+        if self.comm.size() > 1 {
+            // Every rank tags its own patches; all ranks cluster the union.
+            let mine: Vec<u64> = tags.tagged_cells().flat_map(|p| p.map(|x| x as u64)).collect();
+            for cells in self.comm.all_gather_u64(&mine) {
+                for p in cells.chunks_exact(3) {
+                    tags.set([p[0] as i64, p[1] as i64, p[2] as i64]);
+                }
+            }
+            let all = self.comm.all_gather_u64(&counts);
+            counts = (0..counts.len()).map(|n| all.iter().map(|c| c[n]).sum()).collect();
+        }
+        for ((name, _), count) in per_criterion.iter().zip(counts) {
+            self.tag_counts.get_mut(name).expect("every criterion is counted")[l] += count;
         }
         tags.buffer_periodic(self.params.regrid.n_error_buf, geom);
         Ok(tags)
@@ -716,23 +762,33 @@ impl<'a> Hierarchy<'a> {
             // Old data of this level where it exists...
             let mut remaining: Vec<Vec<IndexBox>> = boxes.iter().map(|b| vec![*b]).collect();
             if l < self.levels.len() {
-                let old = &self.levels[l].level.patches;
-                level
-                    .patches
-                    .par_iter_mut()
-                    .zip(remaining.par_iter_mut())
-                    .for_each(|(p, rem)| {
-                        for o in old {
-                            let overlap = p.valid.intersect(&o.valid);
-                            if !overlap.is_empty() {
-                                p.blend_from(o, o, 1.0, &overlap);
-                                *rem = rem
-                                    .iter()
-                                    .flat_map(|r| crate::boxops::box_difference(r, &overlap))
-                                    .collect();
-                            }
+                let old = &self.levels[l].level;
+                // Every overlap of a new patch with an old one, in a fixed order: copied
+                // here when one rank owns both, else sent by the old patch's owner.
+                let mut overlaps = Vec::new();
+                for (n, (b, rem)) in boxes.iter().zip(remaining.iter_mut()).enumerate() {
+                    for (o, ob) in old.boxes().iter().enumerate() {
+                        let overlap = b.intersect(ob);
+                        if !overlap.is_empty() {
+                            overlaps.push((n, o, overlap));
+                            *rem = rem
+                                .iter()
+                                .flat_map(|r| crate::boxops::box_difference(r, &overlap))
+                                .collect();
                         }
-                    });
+                    }
+                }
+                let ncomp = self.comps.len();
+                let (new_owners, patches) = (&level.owners, &mut level.patches);
+                crate::comm::route(
+                    &self.comm,
+                    overlaps.len(),
+                    |k| old.owners[overlaps[k].1],
+                    |k| new_owners[overlaps[k].0],
+                    |k| ncomp * overlaps[k].2.num_cells() as usize,
+                    |k, out| old.patches[overlaps[k].1].gather(&overlaps[k].2, out),
+                    |k, values| patches[overlaps[k].0].scatter(&overlaps[k].2, values),
+                );
             }
             // ...and interpolated from the coarser level elsewhere (whose ghost cells
             // were filled above, unless it was just rebuilt).
@@ -749,11 +805,14 @@ impl<'a> Hierarchy<'a> {
             )?;
             plan.fill(
                 &mut level.patches,
+                &level.owners,
                 &coarse.patches,
                 &coarse.patches,
+                &coarse.owners,
                 1.0,
                 self.geoms[l].dim,
                 self.comps(),
+                &self.comm,
             );
             let mut wrapped = self.wrap_level(level, t);
             wrapped.steps = self.levels.get(l).map_or(0, |old| old.steps);
@@ -838,31 +897,84 @@ fn fill_level_ghosts(
     comps: &[ComponentInfo],
     t: f64,
 ) {
-    let geom = level.geom.clone();
-    let fill = patch_ghost_fill(plan, coarse, bcs, comps, geom.dim);
-    level.fill_ghosts_with(|i, p| fill(i, p, t, &geom));
+    let mut fill = LevelFill::new(plan, coarse, level, bcs, comps);
+    fill.prepare(t);
+    level.fill_ghosts_with(|i, p| fill.fill(i, p, t));
 }
 
-/// The fill of one patch's ghost cells that the same-level exchange leaves: from the
-/// coarser level (interpolated in time between its old and new states, then in space)
-/// where `plan` says, then the physical boundaries.
-fn patch_ghost_fill<'a>(
-    plan: Option<&'a CoarseFinePlan>,
-    coarse: Option<&'a AmrLevel>,
+/// The fill of a level's ghost cells that the same-level exchange leaves: from the
+/// coarser level where `plan` says (interpolated in time between its old and new
+/// states, then in space; pieces of other ranks' coarse patches gathered once per fill
+/// time in `prepare`), then the physical boundaries.
+struct LevelFill<'a> {
+    coarse: Option<(&'a CoarseFinePlan, &'a AmrLevel)>,
+    fine_owners: Vec<usize>,
     bcs: &'a Boundaries,
     comps: &'a [ComponentInfo],
-    dim: usize,
-) -> impl Fn(usize, &mut Patch, f64, &Geometry) + Sync + 'a {
-    move |i, p, t, geom| {
-        if let (Some(plan), Some(c)) = (plan, coarse) {
-            let (old, alpha) = if !c.has_old || c.t_new == c.t_old {
-                (&c.level.patches, 1.0)
-            } else {
-                (&c.start, (t - c.t_old) / (c.t_new - c.t_old))
-            };
-            plan.fill_patch(i, p, old, &c.level.patches, alpha, dim, comps);
+    geom: Geometry,
+    remote: RemoteSources,
+}
+
+impl<'a> LevelFill<'a> {
+    fn new(
+        plan: Option<&'a CoarseFinePlan>,
+        coarse: Option<&'a AmrLevel>,
+        fine: &Level,
+        bcs: &'a Boundaries,
+        comps: &'a [ComponentInfo],
+    ) -> Self {
+        LevelFill {
+            coarse: plan.zip(coarse),
+            fine_owners: fine.owners.clone(),
+            bcs,
+            comps,
+            geom: fine.geom.clone(),
+            remote: RemoteSources::default(),
         }
-        bcs.fill(p, geom, comps, t);
+    }
+}
+
+/// The coarse states a fill at `t` blends, and the weight of the new one.
+fn coarse_states(c: &AmrLevel, t: f64) -> (&[Patch], f64) {
+    if !c.has_old || c.t_new == c.t_old {
+        (&c.level.patches, 1.0)
+    } else {
+        (&c.start, (t - c.t_old) / (c.t_new - c.t_old))
+    }
+}
+
+impl StageFill for LevelFill<'_> {
+    fn prepare(&mut self, t: f64) {
+        if let Some((plan, c)) = self.coarse {
+            let (old, alpha) = coarse_states(c, t);
+            let (owners, ncomp) = (&c.level.owners, self.comps.len());
+            self.remote = plan.gather_remote(
+                &self.fine_owners,
+                owners,
+                old,
+                &c.level.patches,
+                alpha,
+                ncomp,
+                &c.level.comm,
+            );
+        }
+    }
+
+    fn fill(&self, i: usize, p: &mut Patch, t: f64) {
+        if let Some((plan, c)) = self.coarse {
+            let (old, alpha) = coarse_states(c, t);
+            plan.fill_patch(
+                i,
+                p,
+                old,
+                &c.level.patches,
+                alpha,
+                self.geom.dim,
+                self.comps,
+                &self.remote,
+            );
+        }
+        self.bcs.fill(p, &self.geom, self.comps, t);
     }
 }
 

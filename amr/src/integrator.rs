@@ -63,12 +63,28 @@ pub fn max_dt(level: &Level, physics: &dyn PhysicsModule) -> f64 {
     level.comm.min(local)
 }
 
-/// Fills the ghost cells of patch `i` of the level being advanced, for data at a given
+/// Fills the ghost cells of the patches of the level being advanced, for data at a given
 /// time, that the same-level exchange does not: coarse-fine interpolation in space and
 /// time, then physical boundaries. The caller knows the hierarchy, the integrator does
-/// not; the integrator scatters the exchange first and calls this inside the stage's
-/// parallel loop, right before the patch's right-hand side.
-pub type PatchFill<'a> = dyn Fn(usize, &mut Patch, f64) + Sync + 'a;
+/// not; before each stage's parallel pass the integrator scatters the exchange and calls
+/// `prepare` (on every rank together: what the fills need from other ranks), then in
+/// the pass `fill` on each patch, right before the patch's right-hand side.
+pub trait StageFill: Sync {
+    /// Collective: gathers what the fills for data at `time` need from other ranks.
+    fn prepare(&mut self, time: f64) {
+        let _ = time;
+    }
+
+    /// Fills the ghost cells of patch `i` that the exchange left, for data at `time`.
+    fn fill(&self, i: usize, patch: &mut Patch, time: f64);
+}
+
+/// A closure is a fill that needs nothing from other ranks (physical boundaries only).
+impl<F: Fn(usize, &mut Patch, f64) + Sync> StageFill for F {
+    fn fill(&self, i: usize, patch: &mut Patch, time: f64) {
+        self(i, patch, time)
+    }
+}
 
 /// The SSP-RK3 weights of the three stages' fluxes in the step: u^{n+1} = u^n +
 /// dt (L0 + L1 + 4 L2) / 6. The flux register accumulates fluxes with them.
@@ -111,7 +127,7 @@ pub fn advance_level(
     level: &mut Level,
     level_index: usize,
     physics: &dyn PhysicsModule,
-    fill: &PatchFill,
+    fill: &mut dyn StageFill,
     time: f64,
     dt: f64,
     start: &mut Vec<Patch>,
@@ -138,7 +154,11 @@ pub fn advance_level(
     }
     let mut checked: Vec<(usize, Result<(), BadCell>)> = Vec::new();
     for (stage, (w_old, w_new, stage_time)) in stages.into_iter().enumerate() {
-        timers.time(Phase::GhostExchange, || level.gather_exchange());
+        timers.time(Phase::GhostExchange, || {
+            level.gather_exchange();
+            fill.prepare(stage_time);
+        });
+        let fill = &*fill;
         let flux_weight = dt * STAGE_WEIGHTS[stage];
         let last = stage == 2;
         let region = std::time::Instant::now();
@@ -152,7 +172,7 @@ pub fn advance_level(
             .map(|(i, ((patch, u0), w))| {
                 let filling = std::time::Instant::now();
                 exchange.scatter(i, patch);
-                fill(i, patch, stage_time);
+                fill.fill(i, patch, stage_time);
                 let computing = std::time::Instant::now();
                 let fill_time = computing - filling;
                 if stage == 0 {

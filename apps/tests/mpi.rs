@@ -1,5 +1,6 @@
-//! Distributed runs: the state after a run is the same bytes on 1, 2, 3 and 4 MPI ranks
-//! as in one process without MPI, and a checkpoint written on N ranks restarts on M.
+//! Distributed runs: the state after a run, on one level or three, is the same bytes on
+//! 1, 2, 3 and 4 MPI ranks as in one process without MPI, and a checkpoint written on N
+//! ranks restarts on M.
 //! Needs the `mpi` feature and `mpirun` (MPICH; oversubscribed on a 2-core machine):
 //! `cargo test --release -p apps --features mpi --test mpi`.
 #![cfg(feature = "mpi")]
@@ -118,13 +119,102 @@ fn a_checkpoint_of_two_ranks_restarts_on_three_to_the_same_bytes() {
     assert_eq!(level0_data(&second.join("plt00016")), reference);
 }
 
+/// Three levels (ratios 2 and 4) on a periodic domain, regridded every 2 steps: ghost
+/// exchange, coarse-fine interpolation in time and space, refluxing, average-down,
+/// tagging and regridding all cross ranks.
+const AMR_DECK: &str = "../inputs/verification/amr_conservation_2d.ron";
+
+fn mpirun_deck(deck: &str, ranks: usize, out: &Path, args: &[&str]) {
+    let o = Command::new("mpirun")
+        .args([
+            "-n",
+            &ranks.to_string(),
+            env!("CARGO_BIN_EXE_amr"),
+            "run",
+            deck,
+            "--quiet",
+            "--out",
+        ])
+        .arg(out)
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
+        .env("RUST_BACKTRACE", "0")
+        .output()
+        .expect("mpirun starts");
+    assert!(
+        o.status.success(),
+        "{ranks} ranks failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Every level's data files of a plotfile.
+fn all_levels_data(plotfile: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files = Vec::new();
+    for level in 0.. {
+        let dir = plotfile.join(format!("Level_{level}"));
+        if !dir.exists() {
+            break;
+        }
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            if name.starts_with("Cell_D") {
+                files.push((format!("Level_{level}/{name}"), std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+fn amr_reference(name: &str, steps: u64) -> PathBuf {
+    let out = scratch(name);
+    let options = apps::run::RunOptions {
+        out: Some(out.clone()),
+        overrides: vec![format!("time.max_steps={steps}")],
+        quiet: true,
+        ..Default::default()
+    };
+    apps::run::run_file(Path::new(AMR_DECK), &options).expect("the single-process run");
+    out.join(format!("plt{steps:05}"))
+}
+
 #[test]
-fn refinement_on_several_ranks_is_refused_with_a_clear_message() {
-    let out = scratch("mpi-amr-refused");
-    let criteria = r#"amr.criteria=[(name: "jump", criterion: Gradient(field: "density", threshold: 0.1))]"#;
-    let o = mpirun(2, &out, &["amr.max_level=1", criteria, "time.max_steps=1"]);
-    assert!(!o.status.success());
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(stderr.contains("several MPI ranks are not implemented yet"), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+fn a_refined_run_is_the_same_bytes_on_one_to_four_ranks() {
+    let reference = all_levels_data(&amr_reference("mpi-amr-reference", 8));
+    assert!(
+        reference.iter().any(|(n, _)| n.starts_with("Level_2")),
+        "the run refines twice"
+    );
+    for ranks in 1..=4 {
+        let out = scratch(&format!("mpi-amr-{ranks}"));
+        mpirun_deck(AMR_DECK, ranks, &out, &["time.max_steps=8"]);
+        assert_eq!(
+            all_levels_data(&out.join("plt00008")),
+            reference,
+            "{ranks} ranks differ from one process"
+        );
+    }
+}
+
+#[test]
+fn a_refined_checkpoint_of_three_ranks_restarts_on_two() {
+    let reference = all_levels_data(&amr_reference("mpi-amr-restart-reference", 12));
+    let first = scratch("mpi-amr-restart-first");
+    mpirun_deck(
+        AMR_DECK,
+        3,
+        &first,
+        &["time.max_steps=6", "output.checkpoint_every_steps=6"],
+    );
+    let second = scratch("mpi-amr-restart-second");
+    let checkpoint = first.join("chk00006.h5");
+    mpirun_deck(
+        AMR_DECK,
+        2,
+        &second,
+        &["time.max_steps=12", "--restart", checkpoint.to_str().unwrap()],
+    );
+    assert_eq!(all_levels_data(&second.join("plt00012")), reference);
 }

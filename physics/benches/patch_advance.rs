@@ -53,10 +53,21 @@ fn bench(c: &mut Criterion) {
                 let mut timers = PhaseTimers::default();
                 let comps = physics.components();
                 let geom = lev.geom.clone();
-                let fill = |_: usize, p: &mut Patch, t: f64| bcs.fill(p, &geom, comps, t);
+                let mut fill = |_: usize, p: &mut Patch, t: f64| bcs.fill(p, &geom, comps, t);
                 let mut start = Vec::new();
                 let mut work = amr::integrator::StepWork::default();
-                advance_level(lev, 0, &physics, &fill, 0.0, 1e-3, &mut start, &mut timers, &mut work).unwrap();
+                advance_level(
+                    lev,
+                    0,
+                    &physics,
+                    &mut fill,
+                    0.0,
+                    1e-3,
+                    &mut start,
+                    &mut timers,
+                    &mut work,
+                )
+                .unwrap();
             },
             criterion::BatchSize::LargeInput,
         )
