@@ -3,11 +3,13 @@
 //!
 //! Layout: `DIR/Header` (names, time, domain, boxes per level), `DIR/Level_N/Cell_H`
 //! (the VisMF header: boxes, data offsets, per-box minima and maxima) and
-//! `DIR/Level_N/Cell_D_00000` (each box as a FAB: a one-line text header, then the
-//! components one after another, 64-bit little-endian, x fastest). Plotfiles have no
+//! `DIR/Level_N/Cell_D_<rank>` (each box as a FAB, in the file of the rank that owns it:
+//! a one-line text header, then the components one after another, 64-bit little-endian,
+//! x fastest). Plotfiles have no
 //! ghost cells. A plotfile is written under a temporary name and renamed, so a reader
 //! never sees half of one.
 
+use crate::comm::Comm;
 use crate::geometry::{Geometry, IndexBox};
 use ndarray::Array4;
 use std::fs;
@@ -24,8 +26,11 @@ const LITTLE_ENDIAN_ORDER: &str = "(8 7 6 5 4 3 2 1)";
 pub struct PlotLevel<'a> {
     pub geom: &'a Geometry,
     pub boxes: Vec<IndexBox>,
-    /// One array per box, shape `(nfields, nz, ny, nx)`.
-    pub data: Vec<Array4<f64>>,
+    /// One array per box, shape `(nfields, nz, ny, nx)`, for the boxes this rank owns
+    /// (`None` for the others).
+    pub data: Vec<Option<Array4<f64>>>,
+    /// The rank that owns (and writes) each box.
+    pub owners: Vec<usize>,
     pub step: u64,
 }
 
@@ -47,13 +52,153 @@ fn fmt_box(b: &IndexBox, dim: usize) -> String {
     format!("({} {} {})", tuple(&b.lo), tuple(&b.hi), tuple(&[0, 0, 0]))
 }
 
-/// Writes a plotfile into directory `dir` (replacing an existing one of that name).
-pub fn write_plotfile(dir: &Path, meta: &PlotMeta, levels: &[PlotLevel]) -> io::Result<()> {
+/// Writes a plotfile into directory `dir` (replacing an existing one of that name),
+/// all ranks of `comm` together: each rank writes the boxes it owns into its own data
+/// file per level (`Cell_D_<rank>`), and rank 0, once it has every rank's offsets and
+/// minima and maxima, the headers. One process writes `Cell_D_00000` alone.
+pub fn write_plotfile(dir: &Path, meta: &PlotMeta, levels: &[PlotLevel], comm: &Comm) -> io::Result<()> {
     let tmp = tmp_name(dir);
-    if tmp.exists() {
-        fs::remove_dir_all(&tmp)?;
+    let root = comm.rank() == 0;
+    let mut status = Ok(());
+    if root {
+        if tmp.exists() {
+            status = fs::remove_dir_all(&tmp);
+        }
+        status = status.and_then(|_| fs::create_dir_all(&tmp));
     }
-    fs::create_dir_all(&tmp)?;
+    // Every rank learns whether rank 0 made the directory, and waits for it.
+    agree(comm, &status)?;
+    let nfields = meta.names.len();
+    let dim = levels[0].geom.dim;
+    let mut indexes = Vec::with_capacity(levels.len());
+    for (lev, l) in levels.iter().enumerate() {
+        let (written, mine) = match write_rank_data(&tmp.join(format!("Level_{lev}")), l, nfields, dim, comm.rank()) {
+            Ok(mine) => (Ok(()), mine),
+            Err(e) => (Err(e), Vec::new()),
+        };
+        agree(comm, &written)?;
+        indexes.push(gather_index(comm, l, mine, nfields));
+    }
+    if root {
+        status = write_headers(dir, &tmp, meta, levels, &indexes);
+    }
+    agree(comm, &status)
+}
+
+/// The result of a step every rank took part in: an error anywhere is an error everywhere
+/// (the others report that a rank failed). Also a barrier.
+fn agree(comm: &Comm, mine: &io::Result<()>) -> io::Result<()> {
+    let failed = comm.any(mine.is_err());
+    match mine {
+        Err(e) => Err(io::Error::new(e.kind(), e.to_string())),
+        Ok(()) if failed => Err(io::Error::other(
+            "another rank failed to write its part of the plotfile",
+        )),
+        Ok(()) => Ok(()),
+    }
+}
+
+/// Where one box's FAB lies, and its per-field minima and maxima.
+#[derive(Clone, Debug, Default)]
+struct FabIndex {
+    offset: u64,
+    min: Vec<f64>,
+    max: Vec<f64>,
+}
+
+/// Writes the boxes of `level` this rank owns as FABs into `dir/Cell_D_<rank>`, in box
+/// order; returns their index entries (nothing for a rank without boxes).
+fn write_rank_data(
+    dir: &Path,
+    level: &PlotLevel,
+    nfields: usize,
+    dim: usize,
+    rank: usize,
+) -> io::Result<Vec<(usize, FabIndex)>> {
+    let mine: Vec<usize> = (0..level.boxes.len()).filter(|&i| level.owners[i] == rank).collect();
+    fs::create_dir_all(dir)?;
+    if mine.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut out = BufWriter::new(fs::File::create(dir.join(data_file(rank)))?);
+    let mut index = Vec::with_capacity(mine.len());
+    let mut offset = 0u64;
+    for i in mine {
+        let b = &level.boxes[i];
+        let a = level.data[i].as_ref().expect("a rank has the data of its boxes");
+        let header = format!("FAB {FAB_REAL_DESCRIPTOR}{} {nfields}\n", fmt_box(b, dim));
+        out.write_all(header.as_bytes())?;
+        let values = a.as_slice().expect("plot data is contiguous");
+        let mut bytes = Vec::with_capacity(values.len() * 8);
+        for v in values {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        out.write_all(&bytes)?;
+        let ncell = b.num_cells() as usize;
+        let fields = (0..nfields).map(|c| &values[c * ncell..(c + 1) * ncell]);
+        index.push((
+            i,
+            FabIndex {
+                offset,
+                min: fields
+                    .clone()
+                    .map(|f| f.iter().copied().fold(f64::INFINITY, f64::min))
+                    .collect(),
+                max: fields
+                    .map(|f| f.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+                    .collect(),
+            },
+        ));
+        offset += (header.len() + bytes.len()) as u64;
+    }
+    out.flush()?;
+    Ok(index)
+}
+
+fn data_file(rank: usize) -> String {
+    format!("Cell_D_{rank:05}")
+}
+
+/// Every box's index entry, on rank 0 (empty elsewhere), from the ranks that wrote them.
+fn gather_index(comm: &Comm, level: &PlotLevel, mine: Vec<(usize, FabIndex)>, nfields: usize) -> Vec<FabIndex> {
+    if comm.size() == 1 {
+        return mine.into_iter().map(|(_, f)| f).collect();
+    }
+    let offsets: Vec<u64> = mine.iter().map(|(_, f)| f.offset).collect();
+    let extrema: Vec<f64> = mine
+        .iter()
+        .flat_map(|(_, f)| f.min.iter().chain(&f.max).copied())
+        .collect();
+    let all_offsets = comm.all_gather_u64(&offsets);
+    let all_extrema = comm.all_gather(&extrema);
+    if comm.rank() != 0 {
+        return Vec::new();
+    }
+    let mut read = vec![0usize; comm.size()];
+    level
+        .owners
+        .iter()
+        .map(|&r| {
+            let k = read[r];
+            read[r] += 1;
+            let e = &all_extrema[r][2 * nfields * k..2 * nfields * (k + 1)];
+            FabIndex {
+                offset: all_offsets[r][k],
+                min: e[..nfields].to_vec(),
+                max: e[nfields..].to_vec(),
+            }
+        })
+        .collect()
+}
+
+/// Rank 0's part: `Header`, every level's `Cell_H`, the extra files, and the rename.
+fn write_headers(
+    dir: &Path,
+    tmp: &Path,
+    meta: &PlotMeta,
+    levels: &[PlotLevel],
+    indexes: &[Vec<FabIndex>],
+) -> io::Result<()> {
     let geom0 = levels[0].geom;
     let dim = geom0.dim;
     let nlev = levels.len();
@@ -95,7 +240,13 @@ pub fn write_plotfile(dir: &Path, meta: &PlotMeta, levels: &[PlotLevel]) -> io::
             }
         }
         h.push_str(&format!("Level_{lev}/Cell\n"));
-        write_level(&tmp.join(format!("Level_{lev}")), l, meta.names.len(), dim)?;
+        write_cell_header(
+            &tmp.join(format!("Level_{lev}")),
+            l,
+            &indexes[lev],
+            meta.names.len(),
+            dim,
+        )?;
     }
     fs::write(tmp.join("Header"), h)?;
     for (name, text) in &meta.extra_files {
@@ -104,7 +255,7 @@ pub fn write_plotfile(dir: &Path, meta: &PlotMeta, levels: &[PlotLevel]) -> io::
     if dir.exists() {
         fs::remove_dir_all(dir)?;
     }
-    fs::rename(&tmp, dir)
+    fs::rename(tmp, dir)
 }
 
 fn tmp_name(dir: &Path) -> PathBuf {
@@ -113,36 +264,9 @@ fn tmp_name(dir: &Path) -> PathBuf {
     dir.with_file_name(name)
 }
 
-fn write_level(dir: &Path, level: &PlotLevel, nfields: usize, dim: usize) -> io::Result<()> {
-    fs::create_dir_all(dir)?;
-    let mut out = BufWriter::new(fs::File::create(dir.join("Cell_D_00000"))?);
-    let mut offsets = Vec::with_capacity(level.boxes.len());
-    let mut offset = 0u64;
-    let mut mins = Vec::new();
-    let mut maxs = Vec::new();
-    for (b, a) in level.boxes.iter().zip(&level.data) {
-        offsets.push(offset);
-        let header = format!("FAB {FAB_REAL_DESCRIPTOR}{} {nfields}\n", fmt_box(b, dim));
-        out.write_all(header.as_bytes())?;
-        offset += header.len() as u64;
-        let values = a.as_slice().expect("plot data is contiguous");
-        let mut bytes = Vec::with_capacity(values.len() * 8);
-        for v in values {
-            bytes.extend_from_slice(&v.to_le_bytes());
-        }
-        out.write_all(&bytes)?;
-        offset += bytes.len() as u64;
-        let ncell = b.num_cells() as usize;
-        let (mut lo, mut hi) = (Vec::new(), Vec::new());
-        for c in 0..nfields {
-            let comp = &values[c * ncell..(c + 1) * ncell];
-            lo.push(comp.iter().copied().fold(f64::INFINITY, f64::min));
-            hi.push(comp.iter().copied().fold(f64::NEG_INFINITY, f64::max));
-        }
-        mins.push(lo);
-        maxs.push(hi);
-    }
-    out.flush()?;
+/// A level's VisMF header `Cell_H`: its boxes, where each box's FAB lies (file of its
+/// owner, offset), and the per-box minima and maxima.
+fn write_cell_header(dir: &Path, level: &PlotLevel, index: &[FabIndex], nfields: usize, dim: usize) -> io::Result<()> {
     let n = level.boxes.len();
     let mut h = format!("1\n1\n{nfields}\n0\n({n} 0\n");
     for b in &level.boxes {
@@ -150,10 +274,12 @@ fn write_level(dir: &Path, level: &PlotLevel, nfields: usize, dim: usize) -> io:
         h.push('\n');
     }
     h.push_str(&format!(")\n{n}\n"));
-    for o in &offsets {
-        h.push_str(&format!("FabOnDisk: Cell_D_00000 {o}\n"));
+    for (fab, &owner) in index.iter().zip(&level.owners) {
+        h.push_str(&format!("FabOnDisk: {} {}\n", data_file(owner), fab.offset));
     }
-    for table in [&mins, &maxs] {
+    let mins: Vec<&Vec<f64>> = index.iter().map(|f| &f.min).collect();
+    let maxs: Vec<&Vec<f64>> = index.iter().map(|f| &f.max).collect();
+    for table in [mins, maxs] {
         h.push_str(&format!("\n{n},{nfields}\n"));
         for row in table {
             for v in row {
@@ -347,17 +473,18 @@ fn read_level(dir: &Path, nfields: usize) -> Result<LevelContents, PlotfileError
         return Err(bad(format!("{} boxes but {} data entries", boxes.len(), fabs.len())));
     }
     let mut data = Vec::with_capacity(boxes.len());
-    let mut cache: Option<(String, Vec<u8>)> = None;
+    // The data files (one per writing rank), each read once.
+    let mut files: std::collections::HashMap<String, Vec<u8>> = std::collections::HashMap::new();
     for (b, (file, offset)) in boxes.iter().zip(&fabs) {
-        if cache.as_ref().is_none_or(|(f, _)| f != file) {
+        if !files.contains_key(file) {
             let path = dir.join(file);
             let mut bytes = Vec::new();
             fs::File::open(&path)
                 .and_then(|mut f| f.read_to_end(&mut bytes))
                 .map_err(|source| PlotfileError::Io { path, source })?;
-            cache = Some((file.clone(), bytes));
+            files.insert(file.clone(), bytes);
         }
-        let bytes = &cache.as_ref().expect("cache filled above").1;
+        let bytes = &files[file];
         let data_path = dir.join(file);
         let fab_bad = |what: String| PlotfileError::Format {
             path: data_path.clone(),
@@ -421,9 +548,11 @@ mod tests {
             &[PlotLevel {
                 geom: &geom,
                 boxes: boxes.clone(),
-                data: data.clone(),
+                data: data.iter().cloned().map(Some).collect(),
+                owners: vec![0; boxes.len()],
                 step: 7,
             }],
+            &Comm::single(),
         )
         .unwrap();
         // AMReX's spelling of little-endian doubles (yt reads the byte order from it).

@@ -479,21 +479,16 @@ impl PlotWriter<'_> {
                     Some(out)
                 })
                 .collect();
-            // Gathered on rank 0, which writes the plotfile.
-            if let Some(data) = level.gather_to_root(local, names.len()) {
-                levels.push(PlotLevel {
-                    geom: &h.geoms[l],
-                    boxes: level.boxes(),
-                    data,
-                    step: h.steps_per_level[l],
-                });
-            }
+            levels.push(PlotLevel {
+                geom: &h.geoms[l],
+                boxes: level.boxes(),
+                data: local,
+                owners: level.owners.clone(),
+                step: h.steps_per_level[l],
+            });
         }
         let step = h.steps_per_level[0];
         let path = self.dir.join(format!("plt{step:05}"));
-        if levels.is_empty() {
-            return Ok(path);
-        }
         let job_info = format!(
             "==== AMReX-layout plotfile written by amr {} ====\ntitle = {}\nstep = {step}\ntime = {time:.17e}\nthreads = {}\n",
             env!("CARGO_PKG_VERSION"),
@@ -509,7 +504,8 @@ impl PlotWriter<'_> {
                 ("inputs.ron".into(), self.resolved.to_string()),
             ],
         };
-        write_plotfile(&path, &meta, &levels).map_err(io_error(&path))?;
+        // Every rank writes its patches; rank 0 also the headers.
+        write_plotfile(&path, &meta, &levels, &h.comm).map_err(io_error(&path))?;
         Ok(path)
     }
 }

@@ -49,22 +49,15 @@ fn succeed(ranks: usize, out: &Path, args: &[&str]) {
     );
 }
 
-/// The data files of a plotfile's level 0.
-fn level0_data(plotfile: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(plotfile.join("Level_0"))
-        .expect("the plotfile has level 0")
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("Cell_D"))
-        .map(|p| {
-            (
-                p.file_name().unwrap().to_string_lossy().into_owned(),
-                std::fs::read(&p).unwrap(),
-            )
-        })
-        .collect();
-    files.sort();
-    assert!(!files.is_empty(), "no data in {}", plotfile.display());
-    files
+/// Every value of a plotfile as bits, box by box and level by level: the state, whichever
+/// ranks wrote which data files.
+fn plot_bits(plotfile: &Path) -> Vec<(amr::IndexBox, Vec<u64>)> {
+    let pf = amr::plotfile::read_plotfile(plotfile).unwrap_or_else(|e| panic!("{e}"));
+    pf.levels
+        .iter()
+        .flat_map(|l| l.boxes.iter().zip(&l.data))
+        .map(|(b, a)| (*b, a.iter().map(|v| v.to_bits()).collect()))
+        .collect()
 }
 
 /// The reference: the same deck in this process, without MPI.
@@ -84,15 +77,18 @@ fn single_process_reference(name: &str, steps: u64) -> PathBuf {
 
 #[test]
 fn one_to_four_ranks_give_the_single_process_bytes() {
-    let reference = level0_data(&single_process_reference("mpi-reference", 12));
+    let reference = plot_bits(&single_process_reference("mpi-reference", 12));
     for ranks in 1..=4 {
         let out = scratch(&format!("mpi-{ranks}"));
         succeed(ranks, &out, &["time.max_steps=12"]);
         assert_eq!(
-            level0_data(&out.join("plt00012")),
+            plot_bits(&out.join("plt00012")),
             reference,
             "{ranks} ranks differ from one process"
         );
+        // Each rank wrote its own patches.
+        let files = std::fs::read_dir(out.join("plt00012/Level_0")).unwrap().count();
+        assert_eq!(files, ranks + 1, "Cell_H and one data file per rank");
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("run_summary.json")).unwrap()).unwrap();
         let cells = summary["ranks"]["cells_per_rank"].as_array().unwrap();
@@ -105,7 +101,7 @@ fn one_to_four_ranks_give_the_single_process_bytes() {
 
 #[test]
 fn a_checkpoint_of_two_ranks_restarts_on_three_to_the_same_bytes() {
-    let reference = level0_data(&single_process_reference("mpi-restart-reference", 16));
+    let reference = plot_bits(&single_process_reference("mpi-restart-reference", 16));
     let first = scratch("mpi-restart-first");
     succeed(2, &first, &["time.max_steps=8", "output.checkpoint_every_steps=8"]);
     let checkpoint = first.join("chk00008.h5");
@@ -116,7 +112,7 @@ fn a_checkpoint_of_two_ranks_restarts_on_three_to_the_same_bytes() {
         &second,
         &["time.max_steps=16", "--restart", checkpoint.to_str().unwrap()],
     );
-    assert_eq!(level0_data(&second.join("plt00016")), reference);
+    assert_eq!(plot_bits(&second.join("plt00016")), reference);
 }
 
 /// Three levels (ratios 2 and 4) on a periodic domain, regridded every 2 steps: ghost
@@ -148,26 +144,6 @@ fn mpirun_deck(deck: &str, ranks: usize, out: &Path, args: &[&str]) {
     );
 }
 
-/// Every level's data files of a plotfile.
-fn all_levels_data(plotfile: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut files = Vec::new();
-    for level in 0.. {
-        let dir = plotfile.join(format!("Level_{level}"));
-        if !dir.exists() {
-            break;
-        }
-        for e in std::fs::read_dir(&dir).unwrap() {
-            let p = e.unwrap().path();
-            let name = p.file_name().unwrap().to_string_lossy().into_owned();
-            if name.starts_with("Cell_D") {
-                files.push((format!("Level_{level}/{name}"), std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    files.sort();
-    files
-}
-
 fn amr_reference(name: &str, steps: u64) -> PathBuf {
     let out = scratch(name);
     let options = apps::run::RunOptions {
@@ -182,16 +158,15 @@ fn amr_reference(name: &str, steps: u64) -> PathBuf {
 
 #[test]
 fn a_refined_run_is_the_same_bytes_on_one_to_four_ranks() {
-    let reference = all_levels_data(&amr_reference("mpi-amr-reference", 8));
-    assert!(
-        reference.iter().any(|(n, _)| n.starts_with("Level_2")),
-        "the run refines twice"
-    );
+    let plotfile = amr_reference("mpi-amr-reference", 8);
+    let levels = amr::plotfile::read_plotfile(&plotfile).unwrap().levels.len();
+    assert_eq!(levels, 3, "the run refines twice");
+    let reference = plot_bits(&plotfile);
     for ranks in 1..=4 {
         let out = scratch(&format!("mpi-amr-{ranks}"));
         mpirun_deck(AMR_DECK, ranks, &out, &["time.max_steps=8"]);
         assert_eq!(
-            all_levels_data(&out.join("plt00008")),
+            plot_bits(&out.join("plt00008")),
             reference,
             "{ranks} ranks differ from one process"
         );
@@ -200,7 +175,7 @@ fn a_refined_run_is_the_same_bytes_on_one_to_four_ranks() {
 
 #[test]
 fn a_refined_checkpoint_of_three_ranks_restarts_on_two() {
-    let reference = all_levels_data(&amr_reference("mpi-amr-restart-reference", 12));
+    let reference = plot_bits(&amr_reference("mpi-amr-restart-reference", 12));
     let first = scratch("mpi-amr-restart-first");
     mpirun_deck(
         AMR_DECK,
@@ -216,5 +191,5 @@ fn a_refined_checkpoint_of_three_ranks_restarts_on_two() {
         &second,
         &["time.max_steps=12", "--restart", checkpoint.to_str().unwrap()],
     );
-    assert_eq!(all_levels_data(&second.join("plt00012")), reference);
+    assert_eq!(plot_bits(&second.join("plt00012")), reference);
 }
