@@ -763,14 +763,15 @@ impl<'a> Hierarchy<'a> {
             let mut remaining: Vec<Vec<IndexBox>> = boxes.iter().map(|b| vec![*b]).collect();
             if l < self.levels.len() {
                 let old = &self.levels[l].level;
-                // Every overlap of a new patch with an old one, in a fixed order: copied
-                // here when one rank owns both, else sent by the old patch's owner.
-                let mut overlaps = Vec::new();
-                for (n, (b, rem)) in boxes.iter().zip(remaining.iter_mut()).enumerate() {
-                    for (o, ob) in old.boxes().iter().enumerate() {
+                // Every overlap of a new patch with an old one, per new patch: copied in
+                // parallel when one rank owns both, else sent by the old patch's owner.
+                let old_boxes = old.boxes();
+                let mut overlaps: Vec<Vec<(usize, IndexBox)>> = vec![Vec::new(); boxes.len()];
+                for ((b, rem), list) in boxes.iter().zip(remaining.iter_mut()).zip(overlaps.iter_mut()) {
+                    for (o, ob) in old_boxes.iter().enumerate() {
                         let overlap = b.intersect(ob);
                         if !overlap.is_empty() {
-                            overlaps.push((n, o, overlap));
+                            list.push((o, overlap));
                             *rem = rem
                                 .iter()
                                 .flat_map(|r| crate::boxops::box_difference(r, &overlap))
@@ -778,16 +779,33 @@ impl<'a> Hierarchy<'a> {
                         }
                     }
                 }
-                let ncomp = self.comps.len();
+                let me = self.comm.rank();
                 let (new_owners, patches) = (&level.owners, &mut level.patches);
+                patches
+                    .par_iter_mut()
+                    .zip(&overlaps)
+                    .enumerate()
+                    .filter(|(n, _)| new_owners[*n] == me)
+                    .for_each(|(_, (p, list))| {
+                        for (o, overlap) in list.iter().filter(|(o, _)| old.owners[*o] == me) {
+                            p.blend_from(&old.patches[*o], &old.patches[*o], 1.0, overlap);
+                        }
+                    });
+                let across: Vec<(usize, usize, IndexBox)> = overlaps
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(n, list)| list.iter().map(move |&(o, overlap)| (n, o, overlap)))
+                    .filter(|&(n, o, _)| new_owners[n] != old.owners[o])
+                    .collect();
+                let ncomp = self.comps.len();
                 crate::comm::route(
                     &self.comm,
-                    overlaps.len(),
-                    |k| old.owners[overlaps[k].1],
-                    |k| new_owners[overlaps[k].0],
-                    |k| ncomp * overlaps[k].2.num_cells() as usize,
-                    |k, out| old.patches[overlaps[k].1].gather(&overlaps[k].2, out),
-                    |k, values| patches[overlaps[k].0].scatter(&overlaps[k].2, values),
+                    across.len(),
+                    |k| old.owners[across[k].1],
+                    |k| new_owners[across[k].0],
+                    |k| ncomp * across[k].2.num_cells() as usize,
+                    |k, out| old.patches[across[k].1].gather(&across[k].2, out),
+                    |k, values| patches[across[k].0].scatter(&across[k].2, values),
                 );
             }
             // ...and interpolated from the coarser level elsewhere (whose ghost cells
