@@ -225,19 +225,97 @@ impl CoarseFinePlan {
         let ncomp = comps.len();
         let mut storage = SCRATCH.take();
         for (r, region) in self.regions[i].iter().enumerate() {
-            // The sources tile `region.coarse`, so every scratch value is overwritten.
-            let mut scratch = Patch::with_storage(region.coarse, [0; 3], ncomp, storage);
-            for (s, (j, piece)) in region.sources.iter().enumerate() {
-                match remote.blocks.get(&(i, r, s)) {
-                    Some(values) => scratch.scatter(piece, values),
-                    None => scratch.blend_from(&coarse_old[*j], &coarse_new[*j], alpha, piece),
-                }
-            }
+            let scratch = self.assemble(i, r, coarse_old, coarse_new, alpha, ncomp, remote, storage);
             prolong(&scratch, patch, &region.fine, self.ratio, dim, comps);
             storage = scratch.into_storage();
         }
         SCRATCH.set(storage);
     }
+
+    /// The coarse cells region `r` of fine patch `i` reads, blended in time, on `storage`.
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        &self,
+        i: usize,
+        r: usize,
+        coarse_old: &[Patch],
+        coarse_new: &[Patch],
+        alpha: f64,
+        ncomp: usize,
+        remote: &RemoteSources,
+        storage: Vec<f64>,
+    ) -> Patch {
+        let region = &self.regions[i][r];
+        // The sources tile `region.coarse`, so every scratch value is overwritten.
+        let mut scratch = Patch::with_storage(region.coarse, [0; 3], ncomp, storage);
+        for (s, (j, piece)) in region.sources.iter().enumerate() {
+            match remote.blocks.get(&(i, r, s)) {
+                Some(values) => scratch.scatter(piece, values),
+                None => scratch.blend_from(&coarse_old[*j], &coarse_new[*j], alpha, piece),
+            }
+        }
+        scratch
+    }
+
+    /// Collective: one coarse state prolonged onto every planned region of this rank's
+    /// fine patches (patch `i` is rank `fine_owners[i]`'s).
+    #[allow(clippy::too_many_arguments)]
+    /// `into` is a result of an earlier call on this plan whose storage is reused.
+    #[allow(clippy::too_many_arguments)]
+    pub fn prolong_state(
+        &self,
+        fine_owners: &[usize],
+        coarse: &[Patch],
+        coarse_owners: &[usize],
+        dim: usize,
+        comps: &[ComponentInfo],
+        comm: &Comm,
+        into: &mut Prolonged,
+    ) {
+        let ncomp = comps.len();
+        let remote = self.gather_remote(fine_owners, coarse_owners, coarse, coarse, 1.0, ncomp, comm);
+        let me = comm.rank();
+        into.regions.resize_with(self.regions.len(), Vec::new);
+        into.regions.par_iter_mut().enumerate().for_each(|(i, out)| {
+            if fine_owners[i] != me {
+                out.clear();
+                return;
+            }
+            if out.len() != self.regions[i].len() {
+                *out = self.regions[i]
+                    .iter()
+                    .map(|region| Patch::new(region.fine, [0; 3], ncomp))
+                    .collect();
+            }
+            let mut storage = SCRATCH.take();
+            for (r, region) in self.regions[i].iter().enumerate() {
+                let scratch = self.assemble(i, r, coarse, coarse, 1.0, ncomp, &remote, storage);
+                prolong(&scratch, &mut out[r], &region.fine, self.ratio, dim, comps);
+                storage = scratch.into_storage();
+            }
+            SCRATCH.set(storage);
+        });
+    }
+
+    /// Fills the planned regions of fine patch `i` with `old + alpha (new - old)` of two
+    /// prolonged coarse states: exactly `old` at alpha = 0 and `new` at alpha = 1.
+    pub fn fill_patch_between(&self, i: usize, patch: &mut Patch, old: &Prolonged, new: &Prolonged, alpha: f64) {
+        for (r, region) in self.regions[i].iter().enumerate() {
+            let (o, n) = (&old.regions[i][r], &new.regions[i][r]);
+            if alpha == 0.0 {
+                patch.blend_from(o, o, 1.0, &region.fine);
+            } else {
+                patch.blend_from(o, n, alpha, &region.fine);
+            }
+        }
+    }
+}
+
+/// A coarse state prolonged onto the planned regions of this rank's fine patches:
+/// `regions[i][r]` holds region `r` of patch `i` (nothing for other ranks' patches).
+#[derive(Debug, Default)]
+pub struct Prolonged {
+    regions: Vec<Vec<Patch>>,
 }
 
 /// Coarse pieces received from other ranks for one fill, by (fine patch, region,

@@ -17,7 +17,7 @@
 use crate::boundary::Boundaries;
 use crate::boxops::chop_aligned;
 use crate::cluster::{distribute, make_fine_boxes, morton_order, RegridParams, TagBitmap};
-use crate::coarse_fine::{CoarseFinePlan, NestingError, RemoteSources};
+use crate::coarse_fine::{CoarseFinePlan, NestingError, Prolonged, RemoteSources};
 use crate::comm::Comm;
 use crate::component::ComponentInfo;
 use crate::geometry::{Geometry, IndexBox};
@@ -73,6 +73,20 @@ pub struct AmrLevel {
     coarse_fill: Option<CoarseFinePlan>,
     /// Register between this level and the next finer one.
     register: Option<crate::flux_register::FluxRegister>,
+    /// The coarser level's old and new states prolonged onto this level's coarse-fine
+    /// regions, for the coarse interval being stepped through (none on level 0).
+    interval: Option<IntervalProlongation>,
+}
+
+/// Both ends of a coarse interval prolonged onto a fine level's coarse-fine regions. A
+/// fine level fills its coarse-fine ghost cells 6 to 8 times per coarse step (three RK
+/// stages per substep, plus the fills before finer levels step); prolonging the two
+/// coarse states once and blending the results in time costs a fraction of prolonging a
+/// blended coarse state at every fill. (The limiter then acts on each state alone.)
+struct IntervalProlongation {
+    times: (f64, f64),
+    old: Prolonged,
+    new: Prolonged,
 }
 
 /// Why the hierarchy could not go on.
@@ -324,6 +338,7 @@ impl<'a> Hierarchy<'a> {
             steps: 0,
             coarse_fill: None,
             register: None,
+            interval: None,
         }
     }
 
@@ -341,6 +356,7 @@ impl<'a> Hierarchy<'a> {
             ratio,
         )?;
         self.levels[l].coarse_fill = Some(plan);
+        self.levels[l].interval = None;
         let conserved: Vec<usize> = self
             .comps()
             .iter()
@@ -363,10 +379,12 @@ impl<'a> Hierarchy<'a> {
     pub fn fill_ghosts(&mut self, l: usize, t: f64) {
         let comps = &self.comps;
         let (coarser, rest) = self.levels.split_at_mut(l);
+        let this = &mut rest[0];
         fill_level_ghosts(
-            &mut rest[0].level,
-            rest[0].coarse_fill.as_ref(),
+            &mut this.level,
+            this.coarse_fill.as_ref(),
             coarser.last(),
+            this.interval.as_ref(),
             &self.bcs,
             comps,
             t,
@@ -419,6 +437,9 @@ impl<'a> Hierarchy<'a> {
         // stages' u0, and for a level with a finer one the old state that level
         // interpolates from.
         self.levels[l].has_old = false;
+        if l > 0 {
+            self.prolong_interval(l);
+        }
         if let Some(r) = self.levels[l].register.as_mut().filter(|_| has_finer) {
             r.reset();
         }
@@ -428,6 +449,7 @@ impl<'a> Hierarchy<'a> {
             let mut fill = LevelFill::new(
                 this.coarse_fill.as_ref(),
                 coarser.last(),
+                this.interval.as_ref(),
                 &this.level,
                 &self.bcs,
                 &self.comps,
@@ -510,6 +532,42 @@ impl<'a> Hierarchy<'a> {
             self.timers.reflux += start.elapsed();
         }
         Ok(())
+    }
+
+    /// Prolongs level l - 1's old and new states onto level l's coarse-fine regions,
+    /// once per interval of level l - 1 (collective).
+    fn prolong_interval(&mut self, l: usize) {
+        let (coarser, rest) = self.levels.split_at_mut(l);
+        let (c, this) = (&coarser[l - 1], &mut rest[0]);
+        if !c.has_old || c.t_new == c.t_old {
+            return;
+        }
+        let times = (c.t_old, c.t_new);
+        if this.interval.as_ref().is_some_and(|p| p.times == times) {
+            return;
+        }
+        let start = std::time::Instant::now();
+        let plan = this.coarse_fill.as_ref().expect("a fine level has a coarse-fine plan");
+        let (owners, dim, comps) = (&this.level.owners, self.geoms[l].dim, &self.comps);
+        // The storage of the last interval's, reused (the plan has not changed since).
+        let mut iv = this.interval.take().unwrap_or(IntervalProlongation {
+            times,
+            old: Prolonged::default(),
+            new: Prolonged::default(),
+        });
+        iv.times = times;
+        plan.prolong_state(owners, &c.start, &c.level.owners, dim, comps, &self.comm, &mut iv.old);
+        plan.prolong_state(
+            owners,
+            &c.level.patches,
+            &c.level.owners,
+            dim,
+            comps,
+            &self.comm,
+            &mut iv.new,
+        );
+        this.interval = Some(iv);
+        self.timers.ghost_exchange += start.elapsed();
     }
 
     /// Replaces the data of level l - 1 under level l by volume averages of level l.
@@ -911,11 +969,12 @@ fn fill_level_ghosts(
     level: &mut Level,
     plan: Option<&CoarseFinePlan>,
     coarse: Option<&AmrLevel>,
+    interval: Option<&IntervalProlongation>,
     bcs: &Boundaries,
     comps: &[ComponentInfo],
     t: f64,
 ) {
-    let mut fill = LevelFill::new(plan, coarse, level, bcs, comps);
+    let mut fill = LevelFill::new(plan, coarse, interval, level, bcs, comps);
     fill.prepare(t);
     level.fill_ghosts_with(|i, p| fill.fill(i, p, t));
 }
@@ -926,6 +985,7 @@ fn fill_level_ghosts(
 /// time in `prepare`), then the physical boundaries.
 struct LevelFill<'a> {
     coarse: Option<(&'a CoarseFinePlan, &'a AmrLevel)>,
+    interval: Option<&'a IntervalProlongation>,
     fine_owners: Vec<usize>,
     bcs: &'a Boundaries,
     comps: &'a [ComponentInfo],
@@ -937,12 +997,14 @@ impl<'a> LevelFill<'a> {
     fn new(
         plan: Option<&'a CoarseFinePlan>,
         coarse: Option<&'a AmrLevel>,
+        interval: Option<&'a IntervalProlongation>,
         fine: &Level,
         bcs: &'a Boundaries,
         comps: &'a [ComponentInfo],
     ) -> Self {
         LevelFill {
             coarse: plan.zip(coarse),
+            interval,
             fine_owners: fine.owners.clone(),
             bcs,
             comps,
@@ -961,8 +1023,21 @@ fn coarse_states(c: &AmrLevel, t: f64) -> (&[Patch], f64) {
     }
 }
 
+impl LevelFill<'_> {
+    /// The interval's prolonged states, when they are those of the coarse level's
+    /// current interval.
+    fn current_interval(&self) -> Option<&IntervalProlongation> {
+        let (_, c) = self.coarse?;
+        self.interval
+            .filter(|p| c.has_old && c.t_new != c.t_old && p.times == (c.t_old, c.t_new))
+    }
+}
+
 impl StageFill for LevelFill<'_> {
     fn prepare(&mut self, t: f64) {
+        if self.current_interval().is_some() {
+            return;
+        }
         if let Some((plan, c)) = self.coarse {
             let (old, alpha) = coarse_states(c, t);
             let (owners, ncomp) = (&c.level.owners, self.comps.len());
@@ -981,16 +1056,19 @@ impl StageFill for LevelFill<'_> {
     fn fill(&self, i: usize, p: &mut Patch, t: f64) {
         if let Some((plan, c)) = self.coarse {
             let (old, alpha) = coarse_states(c, t);
-            plan.fill_patch(
-                i,
-                p,
-                old,
-                &c.level.patches,
-                alpha,
-                self.geom.dim,
-                self.comps,
-                &self.remote,
-            );
+            match self.current_interval() {
+                Some(iv) => plan.fill_patch_between(i, p, &iv.old, &iv.new, alpha),
+                None => plan.fill_patch(
+                    i,
+                    p,
+                    old,
+                    &c.level.patches,
+                    alpha,
+                    self.geom.dim,
+                    self.comps,
+                    &self.remote,
+                ),
+            }
         }
         self.bcs.fill(p, &self.geom, self.comps, t);
     }
