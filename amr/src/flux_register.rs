@@ -202,11 +202,28 @@ impl FluxRegister {
         dx: [f64; 3],
     ) {
         let nc = self.conserved.len();
-        let targets: Vec<(usize, usize, IntVect)> = self
+        let apply = |coarse: &mut [Patch], f: usize, (patch, cell): (usize, IntVect), fine: &[f64], crs: &[f64]| {
+            let scale = self.faces[f].sign / dx[self.faces[f].axis];
+            for (n, &c) in self.conserved.iter().enumerate() {
+                let v = coarse[patch].get(c, cell) + scale * (fine[n] - crs[n]);
+                coarse[patch].set(c, cell, v);
+            }
+        };
+        if comm.size() == 1 {
+            // Both parts of every face are here.
+            for (f, face) in self.faces.iter().enumerate() {
+                if let Some(target) = face.target {
+                    let part = f * nc..(f + 1) * nc;
+                    apply(coarse, f, target, &self.fine[part.clone()], &self.coarse[part]);
+                }
+            }
+            return;
+        }
+        let targets: Vec<(usize, (usize, IntVect))> = self
             .faces
             .iter()
             .enumerate()
-            .filter_map(|(f, face)| face.target.map(|(patch, cell)| (f, patch, cell)))
+            .filter_map(|(f, face)| face.target.map(|target| (f, target)))
             .collect();
         // Block 2k: the fine part of target k's face; block 2k + 1: its coarse part.
         let mut received = vec![0.0; 2 * targets.len() * nc];
@@ -221,7 +238,7 @@ impl FluxRegister {
                     coarse_owners[face.inside_patch]
                 }
             },
-            |b| coarse_owners[targets[b / 2].1],
+            |b| coarse_owners[targets[b / 2].1 .0],
             |_| nc,
             |b, out| {
                 let f = targets[b / 2].0;
@@ -231,15 +248,10 @@ impl FluxRegister {
             |b, values| received[b * nc..(b + 1) * nc].copy_from_slice(values),
         );
         let me = comm.rank();
-        for (k, &(f, patch, cell)) in targets.iter().enumerate() {
-            if coarse_owners[patch] != me {
-                continue;
-            }
-            let scale = self.faces[f].sign / dx[self.faces[f].axis];
-            for (n, &c) in self.conserved.iter().enumerate() {
-                let delta = received[2 * k * nc + n] - received[(2 * k + 1) * nc + n];
-                let v = coarse[patch].get(c, cell) + scale * delta;
-                coarse[patch].set(c, cell, v);
+        for (k, &(f, target)) in targets.iter().enumerate() {
+            if coarse_owners[target.0] == me {
+                let (fine, crs) = received[2 * k * nc..(2 * k + 2) * nc].split_at(nc);
+                apply(coarse, f, target, fine, crs);
             }
         }
     }
