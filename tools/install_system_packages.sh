@@ -11,7 +11,7 @@ if ! command -v mpicc >/dev/null || ! command -v mpirun >/dev/null; then
     packages+=(mpich libmpich-dev)
 fi
 bindgen_needs=()
-if ! compgen -G "/usr/lib/llvm-*/lib/libclang*.so*" >/dev/null; then
+if ! compgen -G "/usr/lib/llvm-*/lib/libclang.so" >/dev/null; then
     bindgen_needs+=(libclang-dev)
 fi
 if [ ${#packages[@]} -eq 0 ] && [ ${#bindgen_needs[@]} -eq 0 ]; then
@@ -21,8 +21,9 @@ sudo=""
 if [ "$(id -u)" -ne 0 ]; then
     sudo="sudo"
 fi
+# install [--no-install-recommends] PACKAGE...
 install() {
-    echo "installing $*" >&2
+    echo "installing ${*#--no-install-recommends}" >&2
     $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@" >/dev/null
 }
 $sudo apt-get update -qq
