@@ -172,6 +172,8 @@ impl FluxRegister {
                 return;
             };
             let a = &a.axes[face.axis];
+            let (shape, values) = (a.shape(), a.as_slice().expect("flux arrays are contiguous"));
+            let (nx, ny, nz) = (shape[3], shape[2], shape[1]);
             let lo = fine_boxes[face.fine_patch].lo;
             for s in 0..subfaces {
                 // The s-th fine face under the coarse one: offsets on the transverse axes.
@@ -182,8 +184,9 @@ impl FluxRegister {
                     rest /= r;
                 }
                 let (i, j, k) = local(p, lo);
+                let cell = (k * ny + j) * nx + i;
                 for (d, &c) in part.iter_mut().zip(conserved) {
-                    *d += weight * a[[c, k, j, i]];
+                    *d += weight * values[c * nx * ny * nz + cell];
                 }
             }
         });

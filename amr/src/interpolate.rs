@@ -303,11 +303,16 @@ fn pairwise(v: &[f64]) -> f64 {
         2 => v[0] + v[1],
         3 => v[0] + (v[1] + v[2]),
         4 => (v[0] + v[1]) + (v[2] + v[3]),
-        n => {
-            let (a, b) = v.split_at(n / 2);
-            pairwise(a) + pairwise(b)
-        }
+        _ => pairwise_halves(v),
     }
+}
+
+/// [`pairwise`] of five or more terms, by halving (kept apart so that `pairwise` itself
+/// is not recursive and inlines).
+#[cold]
+fn pairwise_halves(v: &[f64]) -> f64 {
+    let (a, b) = v.split_at(v.len() / 2);
+    pairwise(a) + pairwise(b)
 }
 
 /// Averages the fine cells under each coarse cell of `coarse_region` (coarse index space)
