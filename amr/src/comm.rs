@@ -114,14 +114,6 @@ impl Comm {
     pub fn single() -> Self {
         Comm(Arc::new(SingleProcess))
     }
-
-    pub fn rank(&self) -> usize {
-        self.0.rank()
-    }
-
-    pub fn size(&self) -> usize {
-        self.0.size()
-    }
 }
 
 impl std::ops::Deref for Comm {

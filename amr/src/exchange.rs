@@ -3,7 +3,7 @@
 //! A plan lists, for every patch, which regions of its ghost cells come from which other
 //! patch's valid cells. It is built once per box layout and reused every stage.
 
-use crate::comm::Comm;
+use crate::comm::{route, Comm};
 use crate::geometry::{iv_add, Geometry, IndexBox, IntVect};
 use crate::patch::Patch;
 use rayon::prelude::*;
@@ -68,10 +68,10 @@ impl ExchangePlan {
     }
 
     /// Collects the values (`ncomp` components) every destination patch of this rank
-    /// receives into `buffers`
-    /// (one per destination, the copies one after another; the caller keeps them so
-    /// that their storage is reused from fill to fill): from this rank's patches
-    /// directly, from other ranks' patches (`owners[j]` owns patch `j`) through `comm`.
+    /// receives into `buffers` (one per destination, the copies one after another; the
+    /// caller keeps them so that their storage is reused from fill to fill): from this
+    /// rank's patches directly, from other ranks' patches (`owners[j]` owns patch `j`)
+    /// through [`route`].
     /// Gathering everything before writing anything means no patch is read while it is
     /// written, so the result does not depend on the number of threads or ranks.
     pub fn gather(&self, patches: &[Patch], owners: &[usize], comm: &Comm, ncomp: usize, buffers: &mut Vec<Vec<f64>>) {
@@ -97,28 +97,32 @@ impl ExchangePlan {
         if comm.size() == 1 {
             return;
         }
-        // Every rank walks the same global list (destinations in order, their copies in
-        // order), so the sender's packing order is the receiver's unpacking order.
-        let mut outgoing = vec![Vec::new(); comm.size()];
-        for (dst, items) in self.copies.iter().enumerate().filter(|(dst, _)| owners[*dst] != me) {
-            for it in items.iter().filter(|it| owners[it.source] == me) {
-                patches[it.source].gather(&it.region.shift(it.shift), &mut outgoing[owners[dst]]);
-            }
-        }
-        let incoming = comm.exchange(outgoing);
-        let mut read = vec![0usize; comm.size()];
-        for (dst, items) in self.copies.iter().enumerate().filter(|(dst, _)| owners[*dst] == me) {
+        // The copies between ranks, with where each lands in its destination's buffer.
+        let mut across = Vec::new();
+        for (dst, items) in self.copies.iter().enumerate() {
             let mut offset = 0;
             for it in items {
-                let n = size(it);
-                let from = owners[it.source];
-                if from != me {
-                    buffers[dst][offset..offset + n].copy_from_slice(&incoming[from][read[from]..read[from] + n]);
-                    read[from] += n;
+                if owners[it.source] != owners[dst] {
+                    across.push((dst, it, offset));
                 }
-                offset += n;
+                offset += size(it);
             }
         }
+        route(
+            comm,
+            across.len(),
+            |k| owners[across[k].1.source],
+            |k| owners[across[k].0],
+            |k| size(across[k].1),
+            |k, out| {
+                let it = across[k].1;
+                patches[it.source].gather(&it.region.shift(it.shift), out);
+            },
+            |k, values| {
+                let (dst, _, offset) = across[k];
+                buffers[dst][offset..offset + values.len()].copy_from_slice(values);
+            },
+        );
     }
 
     /// Writes the values [`ExchangePlan::gather`] collected for patch `i` into it.

@@ -194,13 +194,4 @@ impl Level {
             .enumerate()
             .filter(move |(i, _)| owners[*i] == me)
     }
-
-    /// This rank's patches, in parallel, with their global indices.
-    pub fn local_patches(&self) -> impl ParallelIterator<Item = (usize, &Patch)> + '_ {
-        let (owners, me) = (&self.owners, self.comm.rank());
-        self.patches
-            .par_iter()
-            .enumerate()
-            .filter(move |(i, _)| owners[*i] == me)
-    }
 }

@@ -13,35 +13,36 @@ use std::process::Command;
 const DECK: &str = "../inputs/bench/uniform_2d.ron";
 const SMALL: [&str; 2] = ["geometry.cells=[128, 128]", "amr.max_grid_size=32"];
 
+/// Three levels (ratios 2 and 4) on a periodic domain, regridded every 2 steps: ghost
+/// exchange, coarse-fine interpolation in time and space, refluxing, average-down,
+/// tagging and regridding all cross ranks.
+const AMR_DECK: &str = "../inputs/verification/amr_conservation_2d.ron";
+
 fn scratch(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
 
-/// `mpirun -n RANKS amr run DECK --quiet --out OUT ARGS...` with one thread per rank.
-fn mpirun(ranks: usize, out: &Path, args: &[&str]) -> std::process::Output {
-    Command::new("mpirun")
+/// `mpirun -n RANKS amr run DECK --quiet --out OUT ARGS...` with one thread per rank,
+/// which must succeed.
+fn mpirun(deck: &str, ranks: usize, out: &Path, args: &[&str]) {
+    let o = Command::new("mpirun")
         .args([
             "-n",
             &ranks.to_string(),
             env!("CARGO_BIN_EXE_amr"),
             "run",
-            DECK,
+            deck,
             "--quiet",
             "--out",
         ])
         .arg(out)
-        .args(SMALL)
         .args(args)
         .env("RAYON_NUM_THREADS", "1")
         .env("RUST_BACKTRACE", "0")
         .output()
-        .expect("mpirun starts (install MPICH: tools/install_system_packages.sh)")
-}
-
-fn succeed(ranks: usize, out: &Path, args: &[&str]) {
-    let o = mpirun(ranks, out, args);
+        .expect("mpirun starts (install MPICH: tools/install_system_packages.sh)");
     assert!(
         o.status.success(),
         "{ranks} ranks failed: {}",
@@ -60,10 +61,11 @@ fn plot_bits(plotfile: &Path) -> Vec<(amr::IndexBox, Vec<u64>)> {
         .collect()
 }
 
-/// The reference: the same deck in this process, without MPI.
-fn single_process_reference(name: &str, steps: u64) -> PathBuf {
+/// The reference: `deck` with `overrides` for `steps` steps in this process, without
+/// MPI; its last plotfile.
+fn single_process_reference(deck: &str, overrides: &[&str], name: &str, steps: u64) -> PathBuf {
     let out = scratch(name);
-    let mut overrides: Vec<String> = SMALL.iter().map(|s| s.to_string()).collect();
+    let mut overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     overrides.push(format!("time.max_steps={steps}"));
     let options = apps::run::RunOptions {
         out: Some(out.clone()),
@@ -71,16 +73,22 @@ fn single_process_reference(name: &str, steps: u64) -> PathBuf {
         quiet: true,
         ..Default::default()
     };
-    apps::run::run_file(Path::new(DECK), &options).expect("the single-process run");
+    apps::run::run_file(Path::new(deck), &options).expect("the single-process run");
     out.join(format!("plt{steps:05}"))
+}
+
+/// [`mpirun`] of the small one-level deck.
+fn mpirun_small(ranks: usize, out: &Path, args: &[&str]) {
+    let all: Vec<&str> = SMALL.iter().chain(args).copied().collect();
+    mpirun(DECK, ranks, out, &all);
 }
 
 #[test]
 fn one_to_four_ranks_give_the_single_process_bytes() {
-    let reference = plot_bits(&single_process_reference("mpi-reference", 12));
+    let reference = plot_bits(&single_process_reference(DECK, &SMALL, "mpi-reference", 12));
     for ranks in 1..=4 {
         let out = scratch(&format!("mpi-{ranks}"));
-        succeed(ranks, &out, &["time.max_steps=12"]);
+        mpirun_small(ranks, &out, &["time.max_steps=12"]);
         assert_eq!(
             plot_bits(&out.join("plt00012")),
             reference,
@@ -101,13 +109,13 @@ fn one_to_four_ranks_give_the_single_process_bytes() {
 
 #[test]
 fn a_checkpoint_of_two_ranks_restarts_on_three_to_the_same_bytes() {
-    let reference = plot_bits(&single_process_reference("mpi-restart-reference", 16));
+    let reference = plot_bits(&single_process_reference(DECK, &SMALL, "mpi-restart-reference", 16));
     let first = scratch("mpi-restart-first");
-    succeed(2, &first, &["time.max_steps=8", "output.checkpoint_every_steps=8"]);
+    mpirun_small(2, &first, &["time.max_steps=8", "output.checkpoint_every_steps=8"]);
     let checkpoint = first.join("chk00008.h5");
     assert!(checkpoint.exists(), "no checkpoint in {}", first.display());
     let second = scratch("mpi-restart-second");
-    succeed(
+    mpirun_small(
         3,
         &second,
         &["time.max_steps=16", "--restart", checkpoint.to_str().unwrap()],
@@ -115,56 +123,15 @@ fn a_checkpoint_of_two_ranks_restarts_on_three_to_the_same_bytes() {
     assert_eq!(plot_bits(&second.join("plt00016")), reference);
 }
 
-/// Three levels (ratios 2 and 4) on a periodic domain, regridded every 2 steps: ghost
-/// exchange, coarse-fine interpolation in time and space, refluxing, average-down,
-/// tagging and regridding all cross ranks.
-const AMR_DECK: &str = "../inputs/verification/amr_conservation_2d.ron";
-
-fn mpirun_deck(deck: &str, ranks: usize, out: &Path, args: &[&str]) {
-    let o = Command::new("mpirun")
-        .args([
-            "-n",
-            &ranks.to_string(),
-            env!("CARGO_BIN_EXE_amr"),
-            "run",
-            deck,
-            "--quiet",
-            "--out",
-        ])
-        .arg(out)
-        .args(args)
-        .env("RAYON_NUM_THREADS", "1")
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("mpirun starts");
-    assert!(
-        o.status.success(),
-        "{ranks} ranks failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-fn amr_reference(name: &str, steps: u64) -> PathBuf {
-    let out = scratch(name);
-    let options = apps::run::RunOptions {
-        out: Some(out.clone()),
-        overrides: vec![format!("time.max_steps={steps}")],
-        quiet: true,
-        ..Default::default()
-    };
-    apps::run::run_file(Path::new(AMR_DECK), &options).expect("the single-process run");
-    out.join(format!("plt{steps:05}"))
-}
-
 #[test]
 fn a_refined_run_is_the_same_bytes_on_one_to_four_ranks() {
-    let plotfile = amr_reference("mpi-amr-reference", 8);
+    let plotfile = single_process_reference(AMR_DECK, &[], "mpi-amr-reference", 8);
     let levels = amr::plotfile::read_plotfile(&plotfile).unwrap().levels.len();
     assert_eq!(levels, 3, "the run refines twice");
     let reference = plot_bits(&plotfile);
     for ranks in 1..=4 {
         let out = scratch(&format!("mpi-amr-{ranks}"));
-        mpirun_deck(AMR_DECK, ranks, &out, &["time.max_steps=8"]);
+        mpirun(AMR_DECK, ranks, &out, &["time.max_steps=8"]);
         assert_eq!(
             plot_bits(&out.join("plt00008")),
             reference,
@@ -175,9 +142,14 @@ fn a_refined_run_is_the_same_bytes_on_one_to_four_ranks() {
 
 #[test]
 fn a_refined_checkpoint_of_three_ranks_restarts_on_two() {
-    let reference = plot_bits(&amr_reference("mpi-amr-restart-reference", 12));
+    let reference = plot_bits(&single_process_reference(
+        AMR_DECK,
+        &[],
+        "mpi-amr-restart-reference",
+        12,
+    ));
     let first = scratch("mpi-amr-restart-first");
-    mpirun_deck(
+    mpirun(
         AMR_DECK,
         3,
         &first,
@@ -185,7 +157,7 @@ fn a_refined_checkpoint_of_three_ranks_restarts_on_two() {
     );
     let second = scratch("mpi-amr-restart-second");
     let checkpoint = first.join("chk00006.h5");
-    mpirun_deck(
+    mpirun(
         AMR_DECK,
         2,
         &second,
