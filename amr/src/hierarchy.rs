@@ -314,16 +314,24 @@ impl<'a> Hierarchy<'a> {
     /// A zeroed level on `boxes`, distributed over the ranks in Morton order weighted
     /// by cell count.
     fn new_level(&self, l: usize, boxes: &[IndexBox]) -> Level {
+        let (geom, ghost, ncomp) = (self.geoms[l].clone(), self.ghost(l), self.comps().len());
+        Level::distributed(geom, boxes, ghost, ncomp, self.owners_for(boxes), self.comm.clone())
+    }
+
+    /// The ranks of patches `boxes`: the Morton order cut into runs of equal cell count.
+    fn owners_for(&self, boxes: &[IndexBox]) -> Vec<usize> {
         let weights: Vec<u64> = boxes.iter().map(|b| b.num_cells()).collect();
-        let owners = distribute(boxes, &weights, self.comm.size());
-        Level::distributed(
-            self.geoms[l].clone(),
-            boxes,
-            self.ghost(l),
-            self.comps().len(),
-            owners,
-            self.comm.clone(),
-        )
+        distribute(boxes, &weights, self.comm.size())
+    }
+
+    /// [`Hierarchy::new_level`] as the new layout of level `l`: the patches that keep
+    /// their box and rank move over from the old level whole ([`Level::replacing`]);
+    /// also returns which did.
+    fn replacement_level(&mut self, l: usize, boxes: &[IndexBox]) -> (Level, Vec<bool>) {
+        let owners = self.owners_for(boxes);
+        let (geom, ghost, ncomp) = (self.geoms[l].clone(), self.ghost(l), self.comps().len());
+        let old = self.levels.get_mut(l).map(|lev| &mut lev.level);
+        Level::replacing(geom, boxes, ghost, ncomp, owners, self.comm.clone(), old)
     }
 
     fn wrap_level(&self, level: Level, t: f64) -> AmrLevel {
@@ -677,11 +685,22 @@ impl<'a> Hierarchy<'a> {
     pub fn evaluate_criteria(&self, l: usize, t: f64) -> Result<Vec<CriterionFlags>, HierarchyError> {
         let level = &self.levels[l].level;
         let pg = patch_geometry(level);
-        let names = self.physics.plot_fields();
         let applicable: Vec<&NamedCriterion> = self.params.criteria.iter().filter(|c| c.applies_on(l)).collect();
         if applicable.is_empty() {
             return Ok(Vec::new());
         }
+        // Criteria that read only state components get them copied from the patch:
+        // deriving every plot field of every patch would cost as much as the criteria.
+        let components: Vec<String> = self.comps.iter().map(|c| c.name.clone()).collect();
+        let derived = applicable
+            .iter()
+            .flat_map(|c| c.criterion.fields())
+            .any(|f| !components.iter().any(|n| n == f));
+        let names = if derived {
+            self.physics.plot_fields()
+        } else {
+            components
+        };
         let mut one = [0; 3];
         one[..pg.dim].fill(1);
         let flags: Vec<Vec<Vec<bool>>> = level
@@ -694,9 +713,15 @@ impl<'a> Hierarchy<'a> {
                 }
                 let region = patch.valid.grow(one);
                 let s = region.size();
-                let mut values = Array4::zeros((names.len(), s[2] as usize, s[1] as usize, s[0] as usize));
-                self.physics.derive_plot_fields(patch, &region, &mut values);
-                let values = values.into_raw_vec_and_offset().0;
+                let values = if derived {
+                    let mut values = Array4::zeros((names.len(), s[2] as usize, s[1] as usize, s[0] as usize));
+                    self.physics.derive_plot_fields(patch, &region, &mut values);
+                    values.into_raw_vec_and_offset().0
+                } else {
+                    let mut values = Vec::new();
+                    patch.gather(&region, &mut values);
+                    values
+                };
                 let physics_tag = |name: &str, threshold: f64| self.physics.tag(name, threshold, patch, &pg);
                 let pf = PatchFields {
                     valid: patch.valid,
@@ -816,16 +841,26 @@ impl<'a> Hierarchy<'a> {
                 continue;
             }
             coarser_changed = true;
-            let mut level = self.new_level(l, boxes);
-            // Old data of this level where it exists...
-            let mut remaining: Vec<Vec<IndexBox>> = boxes.iter().map(|b| vec![*b]).collect();
+            let (mut level, reused) = self.replacement_level(l, boxes);
+            // Old data of this level where it exists (the patches that moved over whole
+            // have all of theirs)...
+            let mut remaining: Vec<Vec<IndexBox>> = boxes
+                .iter()
+                .zip(&reused)
+                .map(|(b, &r)| if r { Vec::new() } else { vec![*b] })
+                .collect();
             if l < self.levels.len() {
                 let old = &self.levels[l].level;
                 // Every overlap of a new patch with an old one, per new patch: copied in
                 // parallel when one rank owns both, else sent by the old patch's owner.
                 let old_boxes = old.boxes();
                 let mut overlaps: Vec<Vec<(usize, IndexBox)>> = vec![Vec::new(); boxes.len()];
-                for ((b, rem), list) in boxes.iter().zip(remaining.iter_mut()).zip(overlaps.iter_mut()) {
+                let fresh = boxes
+                    .iter()
+                    .zip(remaining.iter_mut())
+                    .zip(overlaps.iter_mut())
+                    .zip(&reused);
+                for (((b, rem), list), _) in fresh.filter(|(_, &r)| !r) {
                     for (o, ob) in old_boxes.iter().enumerate() {
                         let overlap = b.intersect(ob);
                         if !overlap.is_empty() {

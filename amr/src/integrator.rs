@@ -114,9 +114,11 @@ impl StepWork {
 ///
 /// Each stage fills the ghost cells first (for the stage's time, the first stage for
 /// `time`): the exchange's gather, then one parallel pass in which every patch gets its
-/// exchange values, `fill` (coarse-fine and boundaries) and its update. Fusing the fill
-/// into the update's pass halves the synchronisations per stage and lets the uneven
-/// cost of filling different patches balance against the physics. The first stage also
+/// exchange values, `fill` (coarse-fine and boundaries) and its update, and publishes
+/// its updated values for the next stage's exchange, so that only the first stage needs
+/// a gather of its own. Fusing the fill into the update's pass halves the
+/// synchronisations per stage and lets the uneven cost of filling different patches
+/// balance against the physics. The first stage also
 /// copies each filled patch into `start`, the step's u0, which the caller keeps (a
 /// coarse level interpolates from it in time). `work` keeps the work arrays between
 /// steps and, after the step, each patch's face fluxes integrated over the step for
@@ -155,21 +157,25 @@ pub fn advance_level(
     let mut checked: Vec<(usize, Result<(), BadCell>)> = Vec::new();
     for (stage, (w_old, w_new, stage_time)) in stages.into_iter().enumerate() {
         timers.time(Phase::GhostExchange, || {
-            level.gather_exchange();
+            // Later stages scatter what the previous pass published.
+            if stage == 0 {
+                level.gather_exchange();
+            }
             fill.prepare(stage_time);
         });
         let fill = &*fill;
         let flux_weight = dt * STAGE_WEIGHTS[stage];
         let last = stage == 2;
         let region = std::time::Instant::now();
-        let (patches, exchange, local) = level.patches_and_exchange();
+        let (patches, exchange, outboxes, local) = level.patches_and_exchange();
         let results: Vec<(usize, Result<(), BadCell>, Duration, Duration)> = patches
             .par_iter_mut()
             .zip(start.par_iter_mut())
             .zip(work.items.par_iter_mut())
+            .zip(outboxes.par_iter_mut())
             .enumerate()
             .filter(|(i, _)| local(*i))
-            .map(|(i, ((patch, u0), w))| {
+            .map(|(i, (((patch, u0), w), outbox))| {
                 let filling = std::time::Instant::now();
                 exchange.scatter(i, patch);
                 fill.fill(i, patch, stage_time);
@@ -202,9 +208,20 @@ pub fn advance_level(
                     .for_each(|u, &a, &l| *u = w_old * a + w_new * (*u + dt * l));
                 physics.correct_state(patch, &pg, w_new * dt);
                 let result = if last { physics.check_state(patch) } else { Ok(()) };
-                (i, result, fill_time, computing.elapsed())
+                let computed = computing.elapsed();
+                if !last {
+                    // The next stage's exchange values, while the patch is in cache.
+                    let publishing = std::time::Instant::now();
+                    exchange.publish(i, patch, outbox);
+                    return (i, result, fill_time + publishing.elapsed(), computed);
+                }
+                (i, result, fill_time, computed)
             })
             .collect();
+        drop(local);
+        if !last {
+            level.exchange_published();
+        }
         let wall = region.elapsed();
         let (fill_cpu, physics_cpu) = results
             .iter()

@@ -7,24 +7,11 @@
 use crate::boundary::Boundaries;
 use crate::comm::Comm;
 use crate::component::ComponentInfo;
-use crate::exchange::ExchangePlan;
+use crate::exchange::{ExchangePlan, GatheredExchange, Outboxes};
 use crate::geometry::{Geometry, IndexBox, IntVect};
 use crate::patch::Patch;
 use ndarray::Array4;
 use rayon::prelude::*;
-
-/// The exchange values gathered for every patch of a level.
-pub struct GatheredExchange<'a> {
-    plan: &'a ExchangePlan,
-    values: &'a [Vec<f64>],
-}
-
-impl GatheredExchange<'_> {
-    /// Writes patch `i`'s ghost cells that other patches (or periodic images) cover.
-    pub fn scatter(&self, i: usize, patch: &mut Patch) {
-        self.plan.scatter(i, patch, &self.values[i]);
-    }
-}
 
 /// The patches of one refinement level.
 #[derive(Clone, Debug)]
@@ -39,8 +26,8 @@ pub struct Level {
     /// Components of every patch's data.
     pub ncomp: usize,
     plan: ExchangePlan,
-    /// The exchange's gathered values, kept so that their storage is reused.
-    exchange_buffers: Vec<Vec<f64>>,
+    /// The exchange's values, kept so that their storage is reused.
+    outboxes: Outboxes,
 }
 
 impl Level {
@@ -59,29 +46,56 @@ impl Level {
         owners: Vec<usize>,
         comm: Comm,
     ) -> Self {
+        Self::replacing(geom, boxes, ghost, ncomp, owners, comm, None).0
+    }
+
+    /// [`Level::distributed`], for a new layout of level `old`: a patch of this rank
+    /// whose box an old patch of this rank has takes that patch whole (its valid data
+    /// stay; its ghost cells are stale until the next fill), and the old one becomes a
+    /// placeholder. A regrid that moves a few boxes then allocates and copies only those.
+    /// Also returns which patches were taken.
+    pub fn replacing(
+        geom: Geometry,
+        boxes: &[IndexBox],
+        ghost: IntVect,
+        ncomp: usize,
+        owners: Vec<usize>,
+        comm: Comm,
+        mut old: Option<&mut Level>,
+    ) -> (Self, Vec<bool>) {
         assert_eq!(owners.len(), boxes.len(), "one owner per patch");
         let me = comm.rank();
-        let patches = boxes
+        let mut taken: Vec<Option<Patch>> = boxes
             .iter()
             .zip(&owners)
             .map(|(b, &o)| {
-                if o == me {
-                    Patch::new(*b, ghost, ncomp)
-                } else {
-                    Patch::placeholder(*b, ghost)
-                }
+                let old = old.as_deref_mut().filter(|_| o == me)?;
+                let j = old.patches.iter().position(|p| p.valid == *b && p.ghost == ghost)?;
+                (old.owners[j] == me).then(|| std::mem::replace(&mut old.patches[j], Patch::placeholder(*b, ghost)))
+            })
+            .collect();
+        let reused = taken.iter().map(Option::is_some).collect();
+        let patches = taken
+            .par_iter_mut()
+            .zip(boxes)
+            .zip(&owners)
+            .map(|((t, b), &o)| match t.take() {
+                Some(p) => p,
+                None if o == me => Patch::new(*b, ghost, ncomp),
+                None => Patch::placeholder(*b, ghost),
             })
             .collect();
         let plan = ExchangePlan::new(boxes, ghost, &geom);
-        Level {
+        let level = Level {
             geom,
             patches,
             owners,
             comm,
             ncomp,
             plan,
-            exchange_buffers: Vec::new(),
-        }
+            outboxes: Outboxes::default(),
+        };
+        (level, reused)
     }
 
     /// Whether this rank holds the data of patch `i`.
@@ -109,7 +123,7 @@ impl Level {
     /// pass over the patches after the exchange's gather.
     pub fn fill_ghosts_with(&mut self, rest: impl Fn(usize, &mut Patch) + Sync) {
         self.gather_exchange();
-        let (patches, exchange, local) = self.patches_and_exchange();
+        let (patches, exchange, _, local) = self.patches_and_exchange();
         patches
             .par_iter_mut()
             .enumerate()
@@ -120,32 +134,39 @@ impl Level {
             });
     }
 
-    /// The first half of a ghost fill: collects the values the exchange copies between
-    /// patches (after the last change of the valid cells, before any ghost cell is
-    /// written).
+    /// The first half of a ghost fill (collective): collects the values the exchange
+    /// copies between patches (after the last change of the valid cells, before any
+    /// ghost cell is written).
     pub fn gather_exchange(&mut self) {
-        self.plan.gather(
-            &self.patches,
-            &self.owners,
-            &self.comm,
-            self.ncomp,
-            &mut self.exchange_buffers,
-        );
+        self.outboxes
+            .gather(&self.plan, &self.patches, &self.owners, &self.comm, self.ncomp);
     }
 
-    /// The patches, writable, the values [`Level::gather_exchange`] collected, to scatter
-    /// into them patch by patch (in a parallel pass that also does other work), and
-    /// which patches are this rank's.
-    pub fn patches_and_exchange(&mut self) -> (&mut [Patch], GatheredExchange<'_>, impl Fn(usize) -> bool + Sync + '_) {
+    /// For a parallel pass over the patches that also does other work: the patches,
+    /// writable; the values [`Level::gather_exchange`] collected, to scatter into them
+    /// patch by patch; one outbox per patch, into which the pass may publish each
+    /// patch's updated values for the next fill ([`GatheredExchange::publish`], then
+    /// [`Level::exchange_published`] instead of the next gather); and which patches are
+    /// this rank's.
+    pub fn patches_and_exchange(
+        &mut self,
+    ) -> (
+        &mut [Patch],
+        GatheredExchange<'_>,
+        &mut [Vec<f64>],
+        impl Fn(usize) -> bool + Sync + '_,
+    ) {
         let (owners, me) = (&self.owners, self.comm.rank());
-        (
-            &mut self.patches,
-            GatheredExchange {
-                plan: &self.plan,
-                values: &self.exchange_buffers,
-            },
-            move |i: usize| owners[i] == me,
-        )
+        let n = self.patches.len();
+        let (reader, next) = self.outboxes.reader_and_next(&self.plan, owners, me, n);
+        (&mut self.patches, reader, next, move |i: usize| owners[i] == me)
+    }
+
+    /// Collective: after a pass in which every patch of this rank published its values
+    /// (see [`Level::patches_and_exchange`]), makes them what the next fill scatters.
+    pub fn exchange_published(&mut self) {
+        self.outboxes
+            .published(&self.plan, &self.owners, &self.comm, self.ncomp);
     }
 
     /// Collective: arrays of `ncomp` components on the valid box of every patch, given

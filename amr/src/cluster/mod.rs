@@ -137,7 +137,10 @@ impl TagBitmap {
     }
 
     /// Separable dilation by a cube: dilating by a segment along x, then y, then z, is
-    /// dilating by their product, and costs O(cells) per axis with a running window sum.
+    /// dilating by their product. Along axis `d` the bitmap is `outer` blocks of `len`
+    /// rows of `inner` contiguous bytes (`inner` = the stride of axis `d`); each output
+    /// row is the OR of the at most `2 n + 1` input rows in its window, so the work is
+    /// O(cells n) per axis in contiguous byte loops that the compiler vectorises.
     /// `wrap[d] = Some((period, offset))`: axis `d` is periodic with that period and the
     /// region starts `offset` cells into it.
     fn dilate(&mut self, n: i64, dim: usize, wrap: [Option<(i64, i64)>; 3]) {
@@ -145,40 +148,42 @@ impl TagBitmap {
             return;
         }
         let size = self.region.size();
-        let stride = [1usize, size[0] as usize, (size[0] * size[1]) as usize];
+        let mut input = Vec::new();
         for d in 0..dim.min(3) {
             let len = size[d] as usize;
-            // the lines along axis d start at every cell whose d-index is the lowest
-            let starts: Vec<usize> = (0..self.bits.len()).filter(|&o| (o / stride[d]) % len == 0).collect();
-            let mut line = vec![0u8; len];
-            // ext[e] holds the tag at region index e - n: zero outside the region, or the
-            // tag at the periodic image of that position when it is in the region
-            let mut ext = vec![0u32; len + 2 * n as usize];
-            let source: Vec<Option<usize>> = (0..ext.len())
-                .map(|e| {
-                    let i = e as i64 - n;
-                    let i = match wrap[d] {
-                        Some((period, off)) => (off + i).rem_euclid(period) - off,
-                        None => i,
-                    };
-                    (0..len as i64).contains(&i).then_some(i as usize)
+            let inner: usize = size[..d].iter().product::<i64>() as usize;
+            // The rows of the region in the window of row i: offsets -n..=n, wrapped on a
+            // periodic axis, dropped outside the region.
+            let window: Vec<Vec<usize>> = (0..len as i64)
+                .map(|i| {
+                    (i - n..=i + n)
+                        .filter_map(|e| {
+                            let e = match wrap[d] {
+                                Some((period, off)) => (off + e).rem_euclid(period) - off,
+                                None => e,
+                            };
+                            (0..len as i64).contains(&e).then_some(e as usize)
+                        })
+                        .collect()
                 })
                 .collect();
-            let w = 2 * n as usize;
-            for s in starts {
-                for (i, v) in line.iter_mut().enumerate() {
-                    *v = self.bits[s + i * stride[d]];
-                }
-                for (x, src) in ext.iter_mut().zip(&source) {
-                    *x = src.map_or(0, |i| u32::from(line[i]));
-                }
-                let mut window: u32 = ext[..w + 1].iter().sum();
-                for i in 0..len {
-                    if i > 0 {
-                        window += ext[i + w];
-                        window -= ext[i - 1];
+            for block in self.bits.chunks_exact_mut(len * inner) {
+                input.clear();
+                input.extend_from_slice(block);
+                if inner == 1 {
+                    // Along x a row is one byte: OR the window's bytes directly.
+                    for (out, sources) in block.iter_mut().zip(&window) {
+                        *out = sources.iter().fold(0, |acc, &s| acc | input[s]);
                     }
-                    self.bits[s + i * stride[d]] = u8::from(window > 0);
+                    continue;
+                }
+                for (row, sources) in block.chunks_exact_mut(inner).zip(&window) {
+                    row.fill(0);
+                    for &s in sources {
+                        for (out, &v) in row.iter_mut().zip(&input[s * inner..(s + 1) * inner]) {
+                            *out |= v;
+                        }
+                    }
                 }
             }
         }
