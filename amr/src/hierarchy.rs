@@ -582,29 +582,47 @@ impl<'a> Hierarchy<'a> {
     fn average_down(&mut self, l: usize) {
         let ratio = self.params.ref_ratios[l - 1];
         let dim = self.geoms[l].dim;
+        let ncomp = self.comps.len();
         let (coarser, rest) = self.levels.split_at_mut(l);
         let fine = &rest[0].level;
         let coarse = &mut coarser[l - 1].level;
         let me = self.comm.rank();
-        // Pairs on one rank restrict in place, in parallel over the coarse patches.
-        let (fine_owners, coarse_owners) = (&fine.owners, coarse.owners.clone());
+        // Every fine patch of this rank averaged onto its coarsening, in parallel over
+        // the fine patches (which balances better than over the coarse ones: a few
+        // coarse patches hold most of the fine level)...
+        let fine_owners = &fine.owners;
+        let averages: Vec<Option<Patch>> = fine
+            .patches
+            .par_iter()
+            .zip(fine_owners)
+            .map(|(f, &o)| {
+                (o == me).then(|| {
+                    let cb = f.valid.coarsen(ratio, dim);
+                    let mut a = Patch::new(cb, [0; 3], ncomp);
+                    restrict(f, &mut a, &cb, ratio, dim);
+                    a
+                })
+            })
+            .collect();
+        // ...then copied into the coarse patches of this rank...
+        let coarse_owners = coarse.owners.clone();
         coarse
             .patches
             .par_iter_mut()
-            .enumerate()
-            .filter(|(j, _)| coarse_owners[*j] == me)
-            .for_each(|(_, c)| {
-                for (f, _) in fine.patches.iter().zip(fine_owners).filter(|(_, &o)| o == me) {
-                    let region = f.valid.coarsen(ratio, dim).intersect(&c.valid);
+            .zip(&coarse_owners)
+            .filter(|(_, &o)| o == me)
+            .for_each(|(c, _)| {
+                for a in averages.iter().flatten() {
+                    let region = a.valid.intersect(&c.valid);
                     if !region.is_empty() {
-                        restrict(f, c, &region, ratio, dim);
+                        c.blend_from(a, a, 1.0, &region);
                     }
                 }
             });
         if self.comm.size() == 1 {
             return;
         }
-        // Pairs across ranks: the fine patch's owner restricts and sends the averages.
+        // ...and sent to the other ranks' coarse patches.
         let mut pairs = Vec::new();
         for (i, f) in fine.patches.iter().enumerate() {
             for (j, c) in coarse.patches.iter().enumerate() {
@@ -614,7 +632,6 @@ impl<'a> Hierarchy<'a> {
                 }
             }
         }
-        let ncomp = self.comps.len();
         crate::comm::route(
             &self.comm,
             pairs.len(),
@@ -623,9 +640,10 @@ impl<'a> Hierarchy<'a> {
             |k| ncomp * pairs[k].2.num_cells() as usize,
             |k, out| {
                 let (i, _, region) = pairs[k];
-                let mut averages = Patch::with_storage(region, [0; 3], ncomp, Vec::new());
-                restrict(&fine.patches[i], &mut averages, &region, ratio, dim);
-                out.extend(averages.data.iter());
+                averages[i]
+                    .as_ref()
+                    .expect("the sender owns the fine patch")
+                    .gather(&region, out);
             },
             |k, values| coarse.patches[pairs[k].1].scatter(&pairs[k].2, values),
         );

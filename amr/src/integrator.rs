@@ -118,11 +118,10 @@ impl StepWork {
 /// its updated values for the next stage's exchange, so that only the first stage needs
 /// a gather of its own. Fusing the fill into the update's pass halves the
 /// synchronisations per stage and lets the uneven cost of filling different patches
-/// balance against the physics. The first stage also
-/// copies each filled patch into `start`, the step's u0, which the caller keeps (a
-/// coarse level interpolates from it in time). `work` keeps the work arrays between
-/// steps and, after the step, each patch's face fluxes integrated over the step for
-/// refluxing. The wall time of a fused pass is charged to physics and ghost exchange in
+/// balance against the physics. The first stage also copies each filled patch into
+/// `start`, the step's u0, which the caller keeps (a coarse level interpolates from it
+/// in time). `work` keeps the work arrays between steps and, after the step, each
+/// patch's face fluxes integrated over the step for refluxing. The wall time of a fused pass is charged to physics and ghost exchange in
 /// the proportion of the time the patches spent in each.
 #[allow(clippy::too_many_arguments)]
 pub fn advance_level(

@@ -354,22 +354,61 @@ pub fn restrict(fine: &Patch, coarse: &mut Patch, coarse_region: &IndexBox, rati
     let fdata = fine.data.as_slice().expect("patch data is contiguous");
     let cdata = coarse.data.as_slice_mut().expect("patch data is contiguous");
 
-    // Partial sums of the rows and planes under one coarse cell, summed pairwise in turn.
-    let mut rows = vec![0.0; ry];
-    let mut planes = vec![0.0; rz];
+    // Coarse row by coarse row: the sums along x of each fine row under it, then those
+    // summed pairwise over y within each plane, then over the planes, element-wise over
+    // the row. This is the same order of additions as a pairwise sum per coarse cell,
+    // in loops over contiguous rows.
+    let nxc = coarse_region.size()[0] as usize;
+    let mut x_sums = vec![0.0; ry * rz * nxc];
+    let mut plane_sums = vec![0.0; rz * nxc];
     for c in 0..ncomp {
         for kc in coarse_region.lo[2]..=coarse_region.hi[2] {
             for jc in coarse_region.lo[1]..=coarse_region.hi[1] {
-                for ic in coarse_region.lo[0]..=coarse_region.hi[0] {
-                    let base = c * fs.comp + fs.cell([ic * r[0], jc * r[1], kc * r[2]]);
-                    for (kk, plane) in planes.iter_mut().enumerate() {
-                        for (jj, row) in rows.iter_mut().enumerate() {
-                            *row = pairwise(&fdata[base + kk * fs.axis[2] + jj * fs.axis[1]..][..rx]);
-                        }
-                        *plane = pairwise(&rows);
+                for (q, sums) in x_sums.chunks_exact_mut(nxc).enumerate() {
+                    let (jj, kk) = ((q % ry) as i64, (q / ry) as i64);
+                    let fine_cell = [coarse_region.lo[0] * r[0], jc * r[1] + jj, kc * r[2] + kk];
+                    let row = &fdata[c * fs.comp + fs.cell(fine_cell)..][..nxc * rx];
+                    for (sum, cell) in sums.iter_mut().zip(row.chunks_exact(rx)) {
+                        *sum = pairwise(cell);
                     }
-                    cdata[c * cs.comp + cs.cell([ic, jc, kc])] = pairwise(&planes) / count;
                 }
+                for (plane, sums) in plane_sums.chunks_exact_mut(nxc).zip(x_sums.chunks_exact(ry * nxc)) {
+                    pairwise_rows(sums, nxc, plane);
+                }
+                let out = &mut cdata[c * cs.comp + cs.cell([coarse_region.lo[0], jc, kc])..][..nxc];
+                pairwise_rows(&plane_sums, nxc, out);
+                for v in out.iter_mut() {
+                    *v /= count;
+                }
+            }
+        }
+    }
+}
+
+/// `out[i]` = [`pairwise`] sum of element `i` of the rows of length `n` that `rows` holds
+/// one after another: the same additions in the same order, row against row.
+fn pairwise_rows(rows: &[f64], n: usize, out: &mut [f64]) {
+    let row = |m: usize| &rows[m * n..(m + 1) * n];
+    match rows.len() / n {
+        1 => out.copy_from_slice(row(0)),
+        2 => {
+            for ((o, a), b) in out.iter_mut().zip(row(0)).zip(row(1)) {
+                *o = a + b;
+            }
+        }
+        4 => {
+            for ((((o, a), b), c), d) in out.iter_mut().zip(row(0)).zip(row(1)).zip(row(2)).zip(row(3)) {
+                *o = (a + b) + (c + d);
+            }
+        }
+        m => {
+            // As `pairwise`: the halves summed apart, then added.
+            let (low, high) = rows.split_at(m / 2 * n);
+            let mut second = vec![0.0; n];
+            pairwise_rows(low, n, out);
+            pairwise_rows(high, n, &mut second);
+            for (o, b) in out.iter_mut().zip(&second) {
+                *o += b;
             }
         }
     }
