@@ -3,7 +3,84 @@
 //! Everything here is a pure function of its inputs with a fixed iteration order, so the
 //! regridder built on it is deterministic.
 
-use crate::geometry::IndexBox;
+use crate::geometry::{IndexBox, IntVect};
+use std::collections::HashMap;
+
+/// Finds the boxes of a list that meet a given box without testing every one: each box
+/// is filed under the bins (cubes as wide as the widest box) it touches, so a query
+/// reads a few bins. Plans between levels of many patches would otherwise cost the
+/// product of the patch counts. Answers come in ascending index order, the order of a
+/// linear scan, so results built from them do not change.
+#[derive(Clone, Debug)]
+pub struct BoxIndex {
+    boxes: Vec<IndexBox>,
+    bin: i64,
+    bins: HashMap<IntVect, Vec<usize>>,
+}
+
+impl BoxIndex {
+    pub fn new(boxes: &[IndexBox]) -> Self {
+        let bin = boxes
+            .iter()
+            .filter(|b| !b.is_empty())
+            .flat_map(|b| b.size())
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        let mut index = BoxIndex {
+            boxes: boxes.to_vec(),
+            bin,
+            bins: HashMap::new(),
+        };
+        for (n, b) in boxes.iter().enumerate().filter(|(_, b)| !b.is_empty()) {
+            for key in index.bins_of(b).cells() {
+                index.bins.entry(key).or_default().push(n);
+            }
+        }
+        index
+    }
+
+    /// The bins box `b` touches, as a box of bin coordinates.
+    fn bins_of(&self, b: &IndexBox) -> IndexBox {
+        IndexBox::new(
+            b.lo.map(|x| x.div_euclid(self.bin)),
+            b.hi.map(|x| x.div_euclid(self.bin)),
+        )
+    }
+
+    /// The indices, ascending, of the boxes that intersect `q`.
+    pub fn intersecting(&self, q: &IndexBox) -> Vec<usize> {
+        if q.is_empty() {
+            return Vec::new();
+        }
+        let range = self.bins_of(q);
+        let mut found: Vec<usize> = if range.num_cells() as usize > self.bins.len() {
+            (0..self.boxes.len()).collect()
+        } else {
+            range
+                .cells()
+                .filter_map(|key| self.bins.get(&key))
+                .flatten()
+                .copied()
+                .collect()
+        };
+        found.sort_unstable();
+        found.dedup();
+        found.retain(|&n| self.boxes[n].intersects(q));
+        found
+    }
+
+    /// The first box (lowest index) that contains cell `p`.
+    pub fn containing(&self, p: IntVect) -> Option<usize> {
+        let key = p.map(|x| x.div_euclid(self.bin));
+        self.bins
+            .get(&key)?
+            .iter()
+            .copied()
+            .filter(|&n| self.boxes[n].contains(p))
+            .min()
+    }
+}
 
 /// `a \ b` as at most six disjoint boxes. Slabs are peeled off axis by axis (low side,
 /// then high side; x, then y, then z), so the pieces and their order depend only on the
@@ -176,6 +253,42 @@ mod tests {
 
     fn b2(lo: [i64; 2], hi: [i64; 2]) -> IndexBox {
         IndexBox::new([lo[0], lo[1], 0], [hi[0], hi[1], 0])
+    }
+
+    #[test]
+    fn box_index_answers_as_a_linear_scan() {
+        // Boxes of mixed sizes (overlapping, negative coordinates, one empty), queried
+        // with boxes and cells all over and around them.
+        let mut seed = 12345u64;
+        let mut next = |n: i64| {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 33) % n as u64) as i64
+        };
+        let mut boxes: Vec<IndexBox> = (0..60)
+            .map(|_| {
+                let lo = [next(80) - 20, next(80) - 20];
+                b2(lo, [lo[0] + next(12), lo[1] + next(24)])
+            })
+            .collect();
+        boxes.push(IndexBox::new([5, 5, 0], [4, 4, 0]));
+        let index = BoxIndex::new(&boxes);
+        for _ in 0..500 {
+            let lo = [next(120) - 40, next(120) - 40];
+            let q = b2(lo, [lo[0] + next(30), lo[1] + next(30)]);
+            let scan: Vec<usize> = (0..boxes.len()).filter(|&n| boxes[n].intersects(&q)).collect();
+            assert_eq!(index.intersecting(&q), scan, "query {q}");
+            let p = [lo[0], lo[1], 0];
+            assert_eq!(
+                index.containing(p),
+                boxes.iter().position(|b| b.contains(p)),
+                "cell {p:?}"
+            );
+        }
+        assert!(index.intersecting(&b2([0, 0], [-1, 0])).is_empty());
+        assert_eq!(
+            index.intersecting(&b2([-1000, -1000], [1000, 1000])).len(),
+            boxes.len() - 1
+        );
     }
 
     #[test]

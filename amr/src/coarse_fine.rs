@@ -9,7 +9,7 @@
 //! region, which coarse patch supplies which coarse cells: valid cells first, then
 //! ghost cells (which coarser levels or boundary conditions filled consistently).
 
-use crate::boxops::{box_difference, subtract_all};
+use crate::boxops::{box_difference, subtract_all, BoxIndex};
 use crate::comm::{route, Comm};
 use crate::component::ComponentInfo;
 use crate::exchange::periodic_shifts;
@@ -76,9 +76,18 @@ impl CoarseFinePlan {
                 allowed.hi[d] = i64::MAX / 4;
             }
         }
+        let covering_index = BoxIndex::new(&covering);
         let regions: Vec<Vec<IndexBox>> = fine_boxes
             .par_iter()
-            .map(|b| subtract_all(vec![b.grow(ghost).intersect(&allowed)], &covering))
+            .map(|b| {
+                let shell = b.grow(ghost).intersect(&allowed);
+                let near: Vec<IndexBox> = covering_index
+                    .intersecting(&shell)
+                    .iter()
+                    .map(|&n| covering[n])
+                    .collect();
+                subtract_all(vec![shell], &near)
+            })
             .collect();
         Self::for_regions(regions, dim, coarse_boxes, coarse_ghost, ratio)
     }
@@ -92,6 +101,7 @@ impl CoarseFinePlan {
         ratio: i64,
     ) -> Result<Self, NestingError> {
         let coarse_grown: Vec<IndexBox> = coarse_boxes.iter().map(|b| b.grow(coarse_ghost)).collect();
+        let (valid_index, grown_index) = (BoxIndex::new(coarse_boxes), BoxIndex::new(&coarse_grown));
         let mut one = [0; 3];
         one[..dim].fill(1);
         let planned = regions
@@ -103,11 +113,11 @@ impl CoarseFinePlan {
                         let coarse = fine.coarsen(ratio, dim).grow(one);
                         let mut sources = Vec::new();
                         let mut remaining = vec![coarse];
-                        for (j, cb) in coarse_boxes.iter().enumerate() {
-                            take(&mut remaining, cb, j, &mut sources);
+                        for j in valid_index.intersecting(&coarse) {
+                            take(&mut remaining, &coarse_boxes[j], j, &mut sources);
                         }
-                        for (j, cg) in coarse_grown.iter().enumerate() {
-                            take(&mut remaining, cg, j, &mut sources);
+                        for j in grown_index.intersecting(&coarse) {
+                            take(&mut remaining, &coarse_grown[j], j, &mut sources);
                         }
                         match remaining.first() {
                             Some(missing) => Err(NestingError {

@@ -12,6 +12,7 @@
 //! can happen inside the same parallel pass that updated the patch (see
 //! [`crate::level::Level::patches_and_exchange`]), while the data are in cache.
 
+use crate::boxops::BoxIndex;
 use crate::comm::{route, Comm};
 use crate::geometry::{iv_add, Geometry, IndexBox, IntVect};
 use crate::patch::Patch;
@@ -44,30 +45,39 @@ impl ExchangePlan {
     /// Plans the exchange among patches with valid boxes `boxes` and ghost width `ghost`.
     pub fn new(boxes: &[IndexBox], ghost: IntVect, geom: &Geometry) -> Self {
         let shifts = periodic_shifts(geom);
+        let index = BoxIndex::new(boxes);
         let mut copies: Vec<Vec<CopyItem>> = boxes
             .par_iter()
             .enumerate()
             .map(|(dst, dst_box)| {
                 let grown = dst_box.grow(ghost);
-                let mut items = Vec::new();
-                for (src, src_box) in boxes.iter().enumerate() {
-                    for &shift in &shifts {
-                        if src == dst && shift == [0; 3] {
-                            continue;
-                        }
+                // (source, shift) of the source boxes whose image meets the grown box, in
+                // source order, then shift order.
+                let mut pairs: Vec<(usize, usize)> = shifts
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(n, shift)| {
+                        index
+                            .intersecting(&grown.shift(*shift))
+                            .into_iter()
+                            .map(move |src| (src, n))
+                    })
+                    .filter(|&(src, n)| src != dst || shifts[n] != [0; 3])
+                    .collect();
+                pairs.sort_unstable();
+                pairs
+                    .into_iter()
+                    .map(|(src, n)| {
+                        let shift = shifts[n];
                         // Destination cells p whose image p + shift lies in src's valid box.
-                        let region = grown.intersect(&src_box.shift([-shift[0], -shift[1], -shift[2]]));
-                        if !region.is_empty() {
-                            items.push(CopyItem {
-                                source: src,
-                                region,
-                                shift,
-                                offset: 0,
-                            });
+                        CopyItem {
+                            source: src,
+                            region: grown.intersect(&boxes[src].shift([-shift[0], -shift[1], -shift[2]])),
+                            shift,
+                            offset: 0,
                         }
-                    }
-                }
-                items
+                    })
+                    .collect()
             })
             .collect();
         // Outboxes in destination order, so every rank lays them out alike.

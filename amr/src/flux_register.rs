@@ -11,8 +11,8 @@
 //! Only conserved components are refluxed. Coarse cells under fine patches need no
 //! correction: average down overwrites them.
 
+use crate::boxops::BoxIndex;
 use crate::comm::Comm;
-use crate::exchange::periodic_shifts;
 use crate::geometry::{Geometry, IndexBox, IntVect};
 use crate::patch::Patch;
 use crate::physics::FaceFluxes;
@@ -39,7 +39,10 @@ struct Face {
 /// The flux register between a coarse level and the next finer one.
 #[derive(Clone, Debug)]
 pub struct FluxRegister {
+    /// The faces of fine patch 0, then those of fine patch 1, ...
     faces: Vec<Face>,
+    /// Where each fine patch's faces start in `faces` (and one past the last).
+    fine_starts: Vec<usize>,
     /// `fine[face * nconserved + n]`: the fine sum of the n-th conserved component.
     fine: Vec<f64>,
     /// `coarse[face * nconserved + n]`: the coarse flux.
@@ -60,14 +63,12 @@ impl FluxRegister {
         conserved: Vec<usize>,
     ) -> Self {
         let dim = coarse_geom.dim;
-        let shifts = periodic_shifts(coarse_geom);
         let fine_coarsened: Vec<IndexBox> = fine_boxes.iter().map(|b| b.coarsen(ratio, dim)).collect();
-        let covered = |p: IntVect| {
-            fine_coarsened
-                .iter()
-                .any(|b| shifts.iter().any(|s| b.shift(*s).contains(p)))
-        };
-        let owner = |p: IntVect| coarse_boxes.iter().position(|b| b.contains(p));
+        // Cells asked about lie in the domain (wrapped on periodic axes), where the fine
+        // patches are: no periodic images needed.
+        let (fine_index, coarse_index) = (BoxIndex::new(&fine_coarsened), BoxIndex::new(coarse_boxes));
+        let covered = |p: IntVect| fine_index.containing(p).is_some();
+        let owner = |p: IntVect| coarse_index.containing(p);
         let wrap = |p: IntVect| -> Option<IntVect> {
             let mut q = p;
             let dom = coarse_geom.domain;
@@ -126,9 +127,17 @@ impl FluxRegister {
                 faces
             })
             .collect();
+        let mut fine_starts = vec![0; fine_boxes.len() + 1];
+        for face in &faces {
+            fine_starts[face.fine_patch + 1] += 1;
+        }
+        for i in 0..fine_boxes.len() {
+            fine_starts[i + 1] += fine_starts[i];
+        }
         let fine = vec![0.0; faces.len() * conserved.len()];
         FluxRegister {
             faces,
+            fine_starts,
             coarse: fine.clone(),
             fine,
             conserved,
@@ -159,37 +168,26 @@ impl FluxRegister {
         });
     }
 
-    /// Adds a fine step's integrated fluxes (`sums[i]` of fine patch `i`, `None` for
-    /// other ranks' patches), averaged over the fine faces under each coarse face.
-    pub fn add_fine(&mut self, sums: &[Option<&FaceFluxes>], fine_boxes: &[IndexBox]) {
-        let dim = self.dim;
-        let r = self.ratio;
-        let subfaces = r.pow(dim as u32 - 1);
-        let weight = 1.0 / subfaces as f64;
-        let conserved = &self.conserved;
-        faces_and_parts(&self.faces, &mut self.fine, conserved.len()).for_each(|(face, part)| {
-            let Some(a) = sums[face.fine_patch] else {
-                return;
-            };
-            let a = &a.axes[face.axis];
-            let (shape, values) = (a.shape(), a.as_slice().expect("flux arrays are contiguous"));
-            let (nx, ny, nz) = (shape[3], shape[2], shape[1]);
-            let lo = fine_boxes[face.fine_patch].lo;
-            for s in 0..subfaces {
-                // The s-th fine face under the coarse one: offsets on the transverse axes.
-                let mut p = face.fine_face;
-                let mut rest = s;
-                for d in (0..dim).filter(|&d| d != face.axis) {
-                    p[d] += rest % r;
-                    rest /= r;
+    /// The fine parts of the register, one per fine patch, each to add that patch's
+    /// step-integrated fluxes to ([`FinePart::add`]): apart, so that the fine level's
+    /// parallel pass adds each patch's right after computing them.
+    pub fn fine_parts(&mut self) -> Vec<FinePart<'_>> {
+        let nc = self.conserved.len();
+        let mut rest = self.fine.as_mut_slice();
+        self.fine_starts
+            .windows(2)
+            .map(|range| {
+                let (part, after) = std::mem::take(&mut rest).split_at_mut((range[1] - range[0]) * nc);
+                rest = after;
+                FinePart {
+                    faces: &self.faces[range[0]..range[1]],
+                    part,
+                    conserved: &self.conserved,
+                    ratio: self.ratio,
+                    dim: self.dim,
                 }
-                let (i, j, k) = local(p, lo);
-                let cell = (k * ny + j) * nx + i;
-                for (d, &c) in part.iter_mut().zip(conserved) {
-                    *d += weight * values[c * nx * ny * nz + cell];
-                }
-            }
-        });
+            })
+            .collect()
     }
 
     /// Applies the corrections to this rank's coarse cells outside the fine patches
@@ -255,6 +253,45 @@ impl FluxRegister {
             if coarse_owners[target.0] == me {
                 let (fine, crs) = received[2 * k * nc..(2 * k + 2) * nc].split_at(nc);
                 apply(coarse, f, target, fine, crs);
+            }
+        }
+    }
+}
+
+/// The part of a [`FluxRegister`] that one fine patch's fluxes go to.
+pub struct FinePart<'a> {
+    faces: &'a [Face],
+    part: &'a mut [f64],
+    conserved: &'a [usize],
+    ratio: i64,
+    dim: usize,
+}
+
+impl FinePart<'_> {
+    /// Adds the fine patch's step-integrated fluxes `sums` (the patch's valid box is
+    /// `fine_box`), averaged over the fine faces under each coarse face.
+    pub fn add(&mut self, sums: &FaceFluxes, fine_box: &IndexBox) {
+        let (dim, r) = (self.dim, self.ratio);
+        let subfaces = r.pow(dim as u32 - 1);
+        let weight = 1.0 / subfaces as f64;
+        let nc = self.conserved.len();
+        for (face, part) in self.faces.iter().zip(self.part.chunks_exact_mut(nc.max(1))) {
+            let a = &sums.axes[face.axis];
+            let (shape, values) = (a.shape(), a.as_slice().expect("flux arrays are contiguous"));
+            let (nx, ny, nz) = (shape[3], shape[2], shape[1]);
+            for s in 0..subfaces {
+                // The s-th fine face under the coarse one: offsets on the transverse axes.
+                let mut p = face.fine_face;
+                let mut rest = s;
+                for d in (0..dim).filter(|&d| d != face.axis) {
+                    p[d] += rest % r;
+                    rest /= r;
+                }
+                let (i, j, k) = local(p, fine_box.lo);
+                let cell = (k * ny + j) * nx + i;
+                for (d, &c) in part.iter_mut().zip(self.conserved) {
+                    *d += weight * values[c * nx * ny * nz + cell];
+                }
             }
         }
     }

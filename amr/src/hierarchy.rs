@@ -451,7 +451,10 @@ impl<'a> Hierarchy<'a> {
         if let Some(r) = self.levels[l].register.as_mut().filter(|_| has_finer) {
             r.reset();
         }
-        {
+        // The step adds its fluxes to the coarser level's register, which the fill
+        // (reading the coarser level) does not use: out of that level meanwhile.
+        let mut register = l.checked_sub(1).and_then(|c| self.levels[c].register.take());
+        let stepped = {
             let (coarser, rest) = self.levels.split_at_mut(l);
             let this = &mut rest[0];
             let mut fill = LevelFill::new(
@@ -472,7 +475,15 @@ impl<'a> Hierarchy<'a> {
                 &mut this.start,
                 &mut self.timers,
                 &mut this.work,
-            )?;
+                register.as_mut(),
+            )
+        };
+        if let Some(r) = register {
+            self.levels[l - 1].register = Some(r);
+        }
+        stepped?;
+        {
+            let this = &mut self.levels[l];
             this.t_new = t_end;
             this.steps += 1;
             self.steps_per_level[l] += 1;
@@ -480,19 +491,11 @@ impl<'a> Hierarchy<'a> {
         }
         let start = std::time::Instant::now();
         {
-            let (coarser, rest) = self.levels.split_at_mut(l);
-            let this = &mut rest[0];
-            let sums = this.work.flux_sums();
-            let boxes = this.level.boxes();
+            let this = &mut self.levels[l];
             if has_finer {
+                let (sums, boxes) = (this.work.flux_sums(), this.level.boxes());
                 let register = this.register.as_mut().expect("a level with a finer one has a register");
                 register.add_coarse(&sums, &boxes);
-            }
-            if let Some(c) = coarser.last_mut() {
-                c.register
-                    .as_mut()
-                    .expect("the coarser level has a register")
-                    .add_fine(&sums, &boxes);
             }
         }
         self.timers.reflux += start.elapsed();
@@ -878,16 +881,15 @@ impl<'a> Hierarchy<'a> {
                     .zip(remaining.iter_mut())
                     .zip(overlaps.iter_mut())
                     .zip(&reused);
+                let old_index = crate::boxops::BoxIndex::new(&old_boxes);
                 for (((b, rem), list), _) in fresh.filter(|(_, &r)| !r) {
-                    for (o, ob) in old_boxes.iter().enumerate() {
-                        let overlap = b.intersect(ob);
-                        if !overlap.is_empty() {
-                            list.push((o, overlap));
-                            *rem = rem
-                                .iter()
-                                .flat_map(|r| crate::boxops::box_difference(r, &overlap))
-                                .collect();
-                        }
+                    for o in old_index.intersecting(b) {
+                        let overlap = b.intersect(&old_boxes[o]);
+                        list.push((o, overlap));
+                        *rem = rem
+                            .iter()
+                            .flat_map(|r| crate::boxops::box_difference(r, &overlap))
+                            .collect();
                     }
                 }
                 let me = self.comm.rank();

@@ -6,6 +6,7 @@
 //! pointwise correction (`PhysicsModule::correct_state`, e.g. a plastic return) runs on
 //! the patch.
 
+use crate::flux_register::{FinePart, FluxRegister};
 use crate::geometry::IndexBox;
 use crate::level::Level;
 use crate::patch::Patch;
@@ -121,8 +122,11 @@ impl StepWork {
 /// balance against the physics. The first stage also copies each filled patch into
 /// `start`, the step's u0, which the caller keeps (a coarse level interpolates from it
 /// in time). `work` keeps the work arrays between steps and, after the step, each
-/// patch's face fluxes integrated over the step for refluxing. The wall time of a fused pass is charged to physics and ghost exchange in
-/// the proportion of the time the patches spent in each.
+/// patch's face fluxes integrated over the step for refluxing; when `register` is
+/// given (the flux register between the coarser level and this one), the last stage's
+/// pass adds each patch's fluxes to it. The wall time of a fused pass is charged to
+/// physics, ghost exchange and reflux in the proportion of the time the patches spent
+/// in each.
 #[allow(clippy::too_many_arguments)]
 pub fn advance_level(
     level: &mut Level,
@@ -134,6 +138,7 @@ pub fn advance_level(
     start: &mut Vec<Patch>,
     timers: &mut PhaseTimers,
     work: &mut StepWork,
+    register: Option<&mut FluxRegister>,
 ) -> Result<(), StepFailure> {
     let comps = physics.components();
     let pg = patch_geometry(level);
@@ -153,6 +158,9 @@ pub fn advance_level(
     if !same_layout {
         *start = level.patches.clone();
     }
+    let mut parts: Vec<Option<FinePart>> =
+        register.map_or_else(Vec::new, |r| r.fine_parts().into_iter().map(Some).collect());
+    parts.resize_with(level.patches.len(), || None);
     let mut checked: Vec<(usize, Result<(), BadCell>)> = Vec::new();
     for (stage, (w_old, w_new, stage_time)) in stages.into_iter().enumerate() {
         timers.time(Phase::GhostExchange, || {
@@ -167,14 +175,16 @@ pub fn advance_level(
         let last = stage == 2;
         let region = std::time::Instant::now();
         let (patches, exchange, outboxes, local) = level.patches_and_exchange();
-        let results: Vec<(usize, Result<(), BadCell>, Duration, Duration)> = patches
+        // (patch, its check, time spent filling, computing, adding to the register)
+        let results: Vec<(usize, Result<(), BadCell>, [Duration; 3])> = patches
             .par_iter_mut()
             .zip(start.par_iter_mut())
             .zip(work.items.par_iter_mut())
             .zip(outboxes.par_iter_mut())
+            .zip(parts.par_iter_mut())
             .enumerate()
             .filter(|(i, _)| local(*i))
-            .map(|(i, (((patch, u0), w), outbox))| {
+            .map(|(i, ((((patch, u0), w), outbox), part))| {
                 let filling = std::time::Instant::now();
                 exchange.scatter(i, patch);
                 fill.fill(i, patch, stage_time);
@@ -208,13 +218,17 @@ pub fn advance_level(
                 physics.correct_state(patch, &pg, w_new * dt);
                 let result = if last { physics.check_state(patch) } else { Ok(()) };
                 let computed = computing.elapsed();
+                // While the patch is in cache: the next stage's exchange values, or after
+                // the last stage the step's fluxes for the register.
+                let after = std::time::Instant::now();
                 if !last {
-                    // The next stage's exchange values, while the patch is in cache.
-                    let publishing = std::time::Instant::now();
                     exchange.publish(i, patch, outbox);
-                    return (i, result, fill_time + publishing.elapsed(), computed);
+                    return (i, result, [fill_time + after.elapsed(), computed, Duration::ZERO]);
                 }
-                (i, result, fill_time, computed)
+                if let Some(part) = part {
+                    part.add(sum, &patch.valid);
+                }
+                (i, result, [fill_time, computed, after.elapsed()])
             })
             .collect();
         drop(local);
@@ -222,18 +236,21 @@ pub fn advance_level(
             level.exchange_published();
         }
         let wall = region.elapsed();
-        let (fill_cpu, physics_cpu) = results
-            .iter()
-            .fold((Duration::ZERO, Duration::ZERO), |(f, p), r| (f + r.2, p + r.3));
-        let total_cpu = (fill_cpu + physics_cpu).as_secs_f64();
-        let fill_share = if total_cpu > 0.0 {
-            fill_cpu.as_secs_f64() / total_cpu
-        } else {
-            0.0
+        let cpu = results.iter().fold([Duration::ZERO; 3], |acc, r| {
+            [acc[0] + r.2[0], acc[1] + r.2[1], acc[2] + r.2[2]]
+        });
+        let total_cpu: f64 = cpu.iter().map(Duration::as_secs_f64).sum();
+        let share = |d: Duration| {
+            if total_cpu > 0.0 {
+                d.as_secs_f64() / total_cpu
+            } else {
+                0.0
+            }
         };
-        let fill_wall = wall.mul_f64(fill_share);
+        let (fill_wall, reflux_wall) = (wall.mul_f64(share(cpu[0])), wall.mul_f64(share(cpu[2])));
         timers.ghost_exchange += fill_wall;
-        timers.physics += wall - fill_wall;
+        timers.reflux += reflux_wall;
+        timers.physics += wall.saturating_sub(fill_wall + reflux_wall);
         checked = results.into_iter().map(|r| (r.0, r.1)).collect();
     }
     // The first failing patch of this rank, then of all ranks, so that all stop together.

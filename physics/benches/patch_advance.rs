@@ -66,6 +66,7 @@ fn bench(c: &mut Criterion) {
                     &mut start,
                     &mut timers,
                     &mut work,
+                    None,
                 )
                 .unwrap();
             },
