@@ -4,7 +4,7 @@
 //! regridder built on it is deterministic.
 
 use crate::geometry::{IndexBox, IntVect};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 /// Finds the boxes of a list that meet a given box without testing every one: each box
 /// is filed under the bins (cubes as wide as the widest box) it touches, so a query
@@ -15,7 +15,9 @@ use std::collections::HashMap;
 pub struct BoxIndex {
     boxes: Vec<IndexBox>,
     bin: i64,
-    bins: HashMap<IntVect, Vec<usize>>,
+    /// Hashed with Fx: the plans look up a bin per face or cell, and the default
+    /// SipHash made those lookups most of a flux register's construction.
+    bins: FxHashMap<IntVect, Vec<usize>>,
 }
 
 impl BoxIndex {
@@ -30,7 +32,7 @@ impl BoxIndex {
         let mut index = BoxIndex {
             boxes: boxes.to_vec(),
             bin,
-            bins: HashMap::new(),
+            bins: FxHashMap::default(),
         };
         for (n, b) in boxes.iter().enumerate().filter(|(_, b)| !b.is_empty()) {
             for key in index.bins_of(b).cells() {

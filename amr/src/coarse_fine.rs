@@ -267,44 +267,54 @@ impl CoarseFinePlan {
         scratch
     }
 
-    /// Collective: one coarse state prolonged onto every planned region of this rank's
-    /// fine patches (patch `i` is rank `fine_owners[i]`'s).
+    /// Collective: two coarse states (the ends of a coarse interval) prolonged onto every
+    /// planned region of this rank's fine patches (patch `i` is rank `fine_owners[i]`'s),
+    /// in one parallel pass. `into` holds results of an earlier call on this plan, whose
+    /// storage is reused.
     #[allow(clippy::too_many_arguments)]
-    /// `into` is a result of an earlier call on this plan whose storage is reused.
-    #[allow(clippy::too_many_arguments)]
-    pub fn prolong_state(
+    pub fn prolong_states(
         &self,
         fine_owners: &[usize],
-        coarse: &[Patch],
+        coarse: [&[Patch]; 2],
         coarse_owners: &[usize],
         dim: usize,
         comps: &[ComponentInfo],
         comm: &Comm,
-        into: &mut Prolonged,
+        into: [&mut Prolonged; 2],
     ) {
         let ncomp = comps.len();
-        let remote = self.gather_remote(fine_owners, coarse_owners, coarse, coarse, 1.0, ncomp, comm);
+        let remote = coarse.map(|c| self.gather_remote(fine_owners, coarse_owners, c, c, 1.0, ncomp, comm));
         let me = comm.rank();
-        into.regions.resize_with(self.regions.len(), Vec::new);
-        into.regions.par_iter_mut().enumerate().for_each(|(i, out)| {
-            if fine_owners[i] != me {
-                out.clear();
-                return;
-            }
-            if out.len() != self.regions[i].len() {
-                *out = self.regions[i]
-                    .iter()
-                    .map(|region| Patch::new(region.fine, [0; 3], ncomp))
-                    .collect();
-            }
-            let mut storage = SCRATCH.take();
-            for (r, region) in self.regions[i].iter().enumerate() {
-                let scratch = self.assemble(i, r, coarse, coarse, 1.0, ncomp, &remote, storage);
-                prolong(&scratch, &mut out[r], &region.fine, self.ratio, dim, comps);
-                storage = scratch.into_storage();
-            }
-            SCRATCH.set(storage);
-        });
+        let [first, second] = into;
+        for p in [&mut *first, &mut *second] {
+            p.regions.resize_with(self.regions.len(), Vec::new);
+        }
+        first
+            .regions
+            .par_iter_mut()
+            .zip(second.regions.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (a, b))| {
+                for (n, out) in [a, b].into_iter().enumerate() {
+                    if fine_owners[i] != me {
+                        out.clear();
+                        continue;
+                    }
+                    if out.len() != self.regions[i].len() {
+                        *out = self.regions[i]
+                            .iter()
+                            .map(|region| Patch::new(region.fine, [0; 3], ncomp))
+                            .collect();
+                    }
+                    let mut storage = SCRATCH.take();
+                    for (r, region) in self.regions[i].iter().enumerate() {
+                        let scratch = self.assemble(i, r, coarse[n], coarse[n], 1.0, ncomp, &remote[n], storage);
+                        prolong(&scratch, &mut out[r], &region.fine, self.ratio, dim, comps);
+                        storage = scratch.into_storage();
+                    }
+                    SCRATCH.set(storage);
+                }
+            });
     }
 
     /// Fills the planned regions of fine patch `i` with `old + alpha (new - old)` of two

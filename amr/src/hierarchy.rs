@@ -61,8 +61,9 @@ pub struct AmrLevel {
     start: Vec<Patch>,
     /// Whether `start` holds the old state of an interval a finer level is stepping in.
     has_old: bool,
-    /// A copy of the level at the start of the current level-0 step (last good state).
-    snapshot: Vec<Patch>,
+    /// The valid cells of every patch at the start of the current level-0 step (the last
+    /// good state; empty for other ranks' patches).
+    snapshot: Vec<Array4<f64>>,
     /// The integrator's work arrays, kept between steps.
     work: StepWork,
     pub t_old: f64,
@@ -419,15 +420,19 @@ impl<'a> Hierarchy<'a> {
     pub fn step_to(&mut self, t_end: f64) -> Result<(), HierarchyError> {
         let t = self.time();
         self.regrid_if_due(0, t)?;
-        for lev in &mut self.levels {
-            copy_patches(&lev.level.patches, &mut lev.snapshot);
-        }
+        self.levels
+            .par_iter_mut()
+            .for_each(|lev| save_valid(&lev.level.patches, &mut lev.snapshot));
         let saved: Vec<(f64, f64, u64)> = self.levels.iter().map(|l| (l.t_old, l.t_new, l.steps)).collect();
         let counters = (self.steps_per_level.clone(), self.cell_updates_per_level.clone());
         let result = self.advance(0, t, t_end);
         if result.is_err() {
             for (lev, (t_old, t_new, steps)) in self.levels.iter_mut().zip(saved) {
-                copy_patches(&lev.snapshot, &mut lev.level.patches);
+                for (p, saved) in lev.level.patches.iter_mut().zip(&lev.snapshot) {
+                    if !saved.is_empty() {
+                        p.valid_view_mut().assign(saved);
+                    }
+                }
                 (lev.t_old, lev.t_new, lev.steps) = (t_old, t_new, steps);
                 lev.has_old = false;
             }
@@ -567,15 +572,14 @@ impl<'a> Hierarchy<'a> {
             new: Prolonged::default(),
         });
         iv.times = times;
-        plan.prolong_state(owners, &c.start, &c.level.owners, dim, comps, &self.comm, &mut iv.old);
-        plan.prolong_state(
+        plan.prolong_states(
             owners,
-            &c.level.patches,
+            [&c.start, &c.level.patches],
             &c.level.owners,
             dim,
             comps,
             &self.comm,
-            &mut iv.new,
+            [&mut iv.old, &mut iv.new],
         );
         this.interval = Some(iv);
         self.timers.ghost_exchange += start.elapsed();
@@ -1129,18 +1133,21 @@ impl StageFill for LevelFill<'_> {
     }
 }
 
-/// Copies `from` into `to`, reusing `to`'s arrays when the layout is the same.
-fn copy_patches(from: &[Patch], to: &mut Vec<Patch>) {
-    let same = to.len() == from.len()
-        && to
-            .iter()
-            .zip(from)
-            .all(|(a, b)| a.valid == b.valid && a.data.dim() == b.data.dim());
-    if same {
-        to.par_iter_mut()
-            .zip(from.par_iter())
-            .for_each(|(a, b)| a.data.assign(&b.data));
-    } else {
-        *to = from.par_iter().cloned().collect();
-    }
+/// Copies the valid cells of this rank's `patches` into `to`, one array per patch (empty
+/// for the others), reusing `to`'s arrays while the shapes stay. Ghost cells are not
+/// kept: whatever uses a restored state fills them first.
+fn save_valid(patches: &[Patch], to: &mut Vec<Array4<f64>>) {
+    to.resize_with(patches.len(), || Array4::zeros((0, 0, 0, 0)));
+    to.par_iter_mut().zip(patches).for_each(|(saved, p)| {
+        if p.data.is_empty() {
+            *saved = Array4::zeros((0, 0, 0, 0));
+            return;
+        }
+        let valid = p.valid_view();
+        if saved.dim() == valid.dim() {
+            saved.assign(&valid);
+        } else {
+            *saved = valid.to_owned();
+        }
+    });
 }
