@@ -167,76 +167,70 @@ pub fn prolong(
     let fs = Strides::of(fine);
     let cdata = coarse.data.as_slice().expect("patch data is contiguous");
     let fdata = fine.data.as_slice_mut().expect("patch data is contiguous");
-    // The coarse cells of `cbox` lie in one contiguous stretch of each component's
-    // storage; the limiting factors are computed over that whole stretch at once (the
-    // cells between its rows are computed too and never used), a loop the compiler
-    // vectorises, instead of cell by cell.
-    let first = cs.cell(cbox.lo);
-    let stretch = cs.cell(cbox.hi) - first + 1;
-    let alpha = if any_linear {
-        limiting_factors(cdata, &cs, first, stretch, &linear, dim)
-    } else {
-        Vec::new()
+    // Coarse row by coarse row: the limiting factors and then each component's slopes of
+    // the row's cells, in loops over contiguous storage that the compiler vectorises;
+    // then the fine rows under the coarse row, coarse cell by coarse cell. (Ghost shells
+    // are thin: work per region must scale with its cells, not with its bounding
+    // stretch of storage.)
+    let ncx = (cbox.hi[0] - cbox.lo[0] + 1) as usize;
+    let nfx = (fine_region.hi[0] - fine_region.lo[0] + 1) as usize;
+    let mut factors = vec![1.0; dim * ncx];
+    let mut slopes = vec![0.0; dim * ncx];
+    // The fine cells of coarse cell index `pc` on axis `d` that lie in the region.
+    let fine_range = |d: usize, pc: i64| {
+        let lo = (pc * r[d]).max(fine_region.lo[d]);
+        let hi = (pc * r[d] + r[d] - 1).min(fine_region.hi[d]);
+        lo..=hi
     };
-
     for kc in cbox.lo[2]..=cbox.hi[2] {
         for jc in cbox.lo[1]..=cbox.hi[1] {
-            for ic in cbox.lo[0]..=cbox.hi[0] {
-                let pc = [ic, jc, kc];
-                let oc = cs.cell(pc);
-                // The fine cells of this coarse cell that lie in the region.
-                let flo: IntVect = std::array::from_fn(|d| (pc[d] * r[d]).max(fine_region.lo[d]));
-                let fhi: IntVect = std::array::from_fn(|d| (pc[d] * r[d] + r[d] - 1).min(fine_region.hi[d]));
-                let n = (fhi[0] - flo[0] + 1) as usize;
-                let m0 = (flo[0] - pc[0] * r[0]) as usize;
-                let factor: [f64; 3] = std::array::from_fn(|d| {
-                    if any_linear && d < dim {
-                        alpha[d * stretch + oc - first]
-                    } else {
-                        0.0
-                    }
-                });
-
-                for (c, &is_linear) in linear.iter().enumerate() {
-                    let base = c * cs.comp + oc;
-                    let u = cdata[base];
-                    let fbase = c * fs.comp;
-                    if !is_linear {
-                        for kf in flo[2]..=fhi[2] {
-                            for jf in flo[1]..=fhi[1] {
-                                let o = fbase + fs.cell([flo[0], jf, kf]);
-                                fdata[o..o + n].fill(u);
-                            }
-                        }
-                        continue;
-                    }
+            let row = cs.cell([cbox.lo[0], jc, kc]);
+            if any_linear {
+                limiting_factors(cdata, &cs, row, ncx, &linear, &mut factors);
+            }
+            for (c, &is_linear) in linear.iter().enumerate() {
+                let base = c * cs.comp + row;
+                let u = &cdata[base..base + ncx];
+                if is_linear {
                     // The shared factor times the central difference.
-                    let s: [f64; 3] = std::array::from_fn(|d| {
-                        if d < dim {
-                            let st = cs.axis[d];
-                            factor[d] * (0.5 * (cdata[base + st] - cdata[base - st]))
-                        } else {
-                            0.0
+                    for (d, (s, a)) in slopes.chunks_exact_mut(ncx).zip(factors.chunks_exact(ncx)).enumerate() {
+                        let st = cs.axis[d];
+                        let (lower, upper) = (&cdata[base - st..][..ncx], &cdata[base + st..][..ncx]);
+                        for (((s, &a), &ul), &ur) in s.iter_mut().zip(a).zip(lower).zip(upper) {
+                            *s = a * (0.5 * (ur - ul));
                         }
-                    });
-                    for kf in flo[2]..=fhi[2] {
-                        let cz = if dim > 2 {
-                            s[2] * xi[(kf - pc[2] * r[2]) as usize]
-                        } else {
-                            0.0
-                        };
-                        for jf in flo[1]..=fhi[1] {
+                    }
+                }
+                for kf in fine_range(2, kc) {
+                    for jf in fine_range(1, jc) {
+                        let o = c * fs.comp + fs.cell([fine_region.lo[0], jf, kf]);
+                        let out = &mut fdata[o..o + nfx];
+                        let mut q = 0;
+                        for (ic, &uc) in u.iter().enumerate() {
+                            let x0 = (cbox.lo[0] + ic as i64) * r[0];
+                            let m = fine_range(0, cbox.lo[0] + ic as i64);
+                            let (m0, n) = ((m.start() - x0) as usize, (m.end() - m.start() + 1) as usize);
+                            let cells = &mut out[q..q + n];
+                            q += n;
+                            if !is_linear {
+                                cells.fill(uc);
+                                continue;
+                            }
                             let cy = if dim > 1 {
-                                s[1] * xi[(jf - pc[1] * r[1]) as usize]
+                                slopes[ncx + ic] * xi[(jf - jc * r[1]) as usize]
                             } else {
                                 0.0
                             };
-                            let o = fbase + fs.cell([flo[0], jf, kf]);
+                            let cz = if dim > 2 {
+                                slopes[2 * ncx + ic] * xi[(kf - kc * r[2]) as usize]
+                            } else {
+                                0.0
+                            };
                             // The correction of the mirror-image fine cell is the exact
                             // negative of this one (every term flips sign), so the sum over
                             // the coarse cell's fine cells cancels to round-off in u.
-                            for (f, &x) in fdata[o..o + n].iter_mut().zip(&xi[m0..m0 + n]) {
-                                *f = u + ((s[0] * x + cy) + cz);
+                            for (f, &x) in cells.iter_mut().zip(&xi[m0..m0 + n]) {
+                                *f = uc + ((slopes[ic] * x + cy) + cz);
                             }
                         }
                     }
@@ -246,26 +240,25 @@ pub fn prolong(
     }
 }
 
-/// The shared per-axis limiting factors (step 2 of the module documentation) of the
-/// coarse cells at offsets `first..first + stretch` of component 0's storage: entry
-/// `d * stretch + o` is `alpha_d` of the cell at offset `first + o`, the minimum over the
+/// The shared per-axis limiting factors (step 2 of the module documentation) of the `n`
+/// coarse cells of one row starting at offset `row` of component 0's storage, into
+/// `factors` (`factors[d * n + i]` is `alpha_d` of cell `i`): the minimum over the
 /// ConservativeLinear components of `limited slope / central difference`, or 1 where no
 /// component imposes a limit. The neighbours along each used axis must be stored.
-fn limiting_factors(data: &[f64], cs: &Strides, first: usize, stretch: usize, linear: &[bool], dim: usize) -> Vec<f64> {
-    let mut alpha = vec![1.0f64; dim * stretch];
+fn limiting_factors(data: &[f64], cs: &Strides, row: usize, n: usize, linear: &[bool], factors: &mut [f64]) {
+    factors.fill(1.0);
     for (c, _) in linear.iter().enumerate().filter(|(_, &l)| l) {
-        let base = c * cs.comp + first;
-        for (d, factors) in alpha.chunks_exact_mut(stretch).enumerate() {
+        let base = c * cs.comp + row;
+        for (d, alpha) in factors.chunks_exact_mut(n).enumerate() {
             let st = cs.axis[d];
-            let lower = &data[base - st..base - st + stretch];
-            let centre = &data[base..base + stretch];
-            let upper = &data[base + st..base + st + stretch];
-            for (((a, &ul), &u), &ur) in factors.iter_mut().zip(lower).zip(centre).zip(upper) {
+            let lower = &data[base - st..base - st + n];
+            let centre = &data[base..base + n];
+            let upper = &data[base + st..base + st + n];
+            for (((a, &ul), &u), &ur) in alpha.iter_mut().zip(lower).zip(centre).zip(upper) {
                 *a = a.min(limiter_ratio(ul, u, ur));
             }
         }
     }
-    alpha
 }
 
 /// `limited slope / central difference` of one component along one axis: the MC slope
