@@ -612,6 +612,8 @@ impl<'a> Hierarchy<'a> {
             })
             .collect();
         // ...then copied into the coarse patches of this rank...
+        let coarsened: Vec<IndexBox> = fine.patches.iter().map(|f| f.valid.coarsen(ratio, dim)).collect();
+        let under = crate::boxops::BoxIndex::new(&coarsened);
         let coarse_owners = coarse.owners.clone();
         coarse
             .patches
@@ -619,10 +621,9 @@ impl<'a> Hierarchy<'a> {
             .zip(&coarse_owners)
             .filter(|(_, &o)| o == me)
             .for_each(|(c, _)| {
-                for a in averages.iter().flatten() {
-                    let region = a.valid.intersect(&c.valid);
-                    if !region.is_empty() {
-                        c.blend_from(a, a, 1.0, &region);
+                for i in under.intersecting(&c.valid) {
+                    if let Some(a) = &averages[i] {
+                        c.blend_from(a, a, 1.0, &a.valid.intersect(&c.valid));
                     }
                 }
             });
@@ -630,12 +631,12 @@ impl<'a> Hierarchy<'a> {
             return;
         }
         // ...and sent to the other ranks' coarse patches.
+        let coarse_index = crate::boxops::BoxIndex::new(&coarse.boxes());
         let mut pairs = Vec::new();
-        for (i, f) in fine.patches.iter().enumerate() {
-            for (j, c) in coarse.patches.iter().enumerate() {
-                let region = f.valid.coarsen(ratio, dim).intersect(&c.valid);
-                if !region.is_empty() && fine_owners[i] != coarse_owners[j] {
-                    pairs.push((i, j, region));
+        for (i, cf) in coarsened.iter().enumerate() {
+            for j in coarse_index.intersecting(cf) {
+                if fine_owners[i] != coarse_owners[j] {
+                    pairs.push((i, j, cf.intersect(&coarse.patches[j].valid)));
                 }
             }
         }

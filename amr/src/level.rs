@@ -5,6 +5,7 @@
 //! plan is the same on every rank).
 
 use crate::boundary::Boundaries;
+use crate::boxops::BoxIndex;
 use crate::comm::Comm;
 use crate::component::ComponentInfo;
 use crate::exchange::{ExchangePlan, GatheredExchange, Outboxes};
@@ -65,13 +66,17 @@ impl Level {
     ) -> (Self, Vec<bool>) {
         assert_eq!(owners.len(), boxes.len(), "one owner per patch");
         let me = comm.rank();
+        // The old boxes are disjoint: the one holding a new box's low corner is the only
+        // candidate for the same box.
+        let old_index = old.as_deref().map(|l| BoxIndex::new(&l.boxes()));
         let mut taken: Vec<Option<Patch>> = boxes
             .iter()
             .zip(&owners)
             .map(|(b, &o)| {
                 let old = old.as_deref_mut().filter(|_| o == me)?;
-                let j = old.patches.iter().position(|p| p.valid == *b && p.ghost == ghost)?;
-                (old.owners[j] == me).then(|| std::mem::replace(&mut old.patches[j], Patch::placeholder(*b, ghost)))
+                let j = old_index.as_ref()?.containing(b.lo)?;
+                let same = old.patches[j].valid == *b && old.patches[j].ghost == ghost && old.owners[j] == me;
+                same.then(|| std::mem::replace(&mut old.patches[j], Patch::placeholder(*b, ghost)))
             })
             .collect();
         let reused = taken.iter().map(Option::is_some).collect();
