@@ -355,15 +355,51 @@ impl PhysicsModule for Euler {
         }
         // Pressure from -p_inf (p_inf = beta / (alpha + 1) in mixture parameters) and
         // velocity of every cell of the valid box grown by one, then the test per cell.
+        // Computed row by row into one array per quantity (the arithmetic of
+        // `primitive`), loops the compiler vectorises: tagging runs on every cell of the
+        // coarse levels at every regrid.
         let mut one = [0; 3];
         one[..self.dim].fill(1);
         let region = state.valid.grow(one);
-        let mut cells = Vec::with_capacity(region.num_cells() as usize);
-        self.for_each_cell(state, &region, |_, u| {
-            let w = self.primitive(u);
-            let (alpha, beta) = self.mixture(u);
-            cells.push((w.p + beta / (alpha + 1.0), w.velocity));
-        });
+        let n = region.num_cells() as usize;
+        let (mut p_shifted, mut velocity) = (vec![0.0; n], vec![0.0; self.dim * n]);
+        let data = state.data.as_slice().expect("patch data is contiguous");
+        let g = state.grown();
+        let gs = g.size().map(|v| v as usize);
+        let comp = gs[0] * gs[1] * gs[2];
+        let nx = region.size()[0] as usize;
+        let (alpha0, beta0) = (self.single.alpha(), self.single.beta());
+        let mut ke = vec![0.0; nx];
+        let mut at = 0;
+        for k in region.lo[2]..=region.hi[2] {
+            for j in region.lo[1]..=region.hi[1] {
+                let o = ((k - g.lo[2]) as usize * gs[1] + (j - g.lo[1]) as usize) * gs[0]
+                    + (region.lo[0] - g.lo[0]) as usize;
+                let row = |c: usize| &data[c * comp + o..c * comp + o + nx];
+                let rho = row(0);
+                ke.fill(0.0);
+                for d in 0..self.dim {
+                    let vel = &mut velocity[d * n + at..d * n + at + nx];
+                    for (((v, e), &m), &r) in vel.iter_mut().zip(ke.iter_mut()).zip(row(1 + d)).zip(rho) {
+                        *v = m / r;
+                        *e += 0.5 * m * *v;
+                    }
+                }
+                let out = &mut p_shifted[at..at + nx];
+                let energy = row(self.energy_index());
+                if self.multi_material {
+                    let (alpha, beta) = (row(self.dim + 2), row(self.dim + 3));
+                    for ((((p, &en), &e), &a), &b) in out.iter_mut().zip(energy).zip(&ke).zip(alpha).zip(beta) {
+                        *p = pressure(en - e, a, b) + b / (a + 1.0);
+                    }
+                } else {
+                    for ((p, &en), &e) in out.iter_mut().zip(energy).zip(&ke) {
+                        *p = pressure(en - e, alpha0, beta0) + beta0 / (alpha0 + 1.0);
+                    }
+                }
+                at += nx;
+            }
+        }
         let rs = region.size();
         let strides = [1, rs[0] as usize, (rs[0] * rs[1]) as usize];
         let v = state.valid;
@@ -375,9 +411,10 @@ impl PhysicsModule for Euler {
                     let mut jump: f64 = 0.0;
                     let mut divergence = 0.0;
                     for d in 0..self.dim {
-                        let ((pl, ul), (ph, uh)) = (&cells[o - strides[d]], &cells[o + strides[d]]);
-                        jump = jump.max((ph - pl).abs() / ph.min(*pl));
-                        divergence += (uh[d] - ul[d]) / (2.0 * geom.dx[d]);
+                        let (pl, ph) = (p_shifted[o - strides[d]], p_shifted[o + strides[d]]);
+                        let (ul, uh) = (velocity[d * n + o - strides[d]], velocity[d * n + o + strides[d]]);
+                        jump = jump.max((ph - pl).abs() / ph.min(pl));
+                        divergence += (uh - ul) / (2.0 * geom.dx[d]);
                     }
                     jump > threshold && divergence < 0.0
                 }));
