@@ -104,7 +104,7 @@ impl ExchangePlan {
         let owners = vec![0; patches.len()];
         let ncomp = patches.first().map_or(0, |p| p.ncomp());
         outboxes.gather(self, patches, &owners, &Comm::single(), ncomp);
-        let exchange = outboxes.reader(self, &owners, 0);
+        let (exchange, _) = outboxes.reader_and_next(self, &owners, 0, patches.len());
         patches
             .par_iter_mut()
             .enumerate()
@@ -193,19 +193,8 @@ impl Outboxes {
         );
     }
 
-    /// What the next scatter reads.
-    pub fn reader<'a>(&'a self, plan: &'a ExchangePlan, owners: &'a [usize], me: usize) -> GatheredExchange<'a> {
-        GatheredExchange {
-            plan,
-            set: &self.sets[self.current],
-            received: &self.received,
-            owners,
-            me,
-        }
-    }
-
-    /// [`Outboxes::reader`], and the other set (one outbox per patch), which a pass
-    /// publishes into.
+    /// What the next scatter reads, and the other set (one outbox per patch), which a
+    /// pass may publish into.
     pub fn reader_and_next<'a>(
         &'a mut self,
         plan: &'a ExchangePlan,

@@ -316,7 +316,16 @@ impl<'a> Hierarchy<'a> {
     /// by cell count.
     fn new_level(&self, l: usize, boxes: &[IndexBox]) -> Level {
         let (geom, ghost, ncomp) = (self.geoms[l].clone(), self.ghost(l), self.comps().len());
-        Level::distributed(geom, boxes, ghost, ncomp, self.owners_for(boxes), self.comm.clone())
+        Level::replacing(
+            geom,
+            boxes,
+            ghost,
+            ncomp,
+            self.owners_for(boxes),
+            self.comm.clone(),
+            None,
+        )
+        .0
     }
 
     /// The ranks of patches `boxes`: the Morton order cut into runs of equal cell count.

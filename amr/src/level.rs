@@ -34,27 +34,16 @@ pub struct Level {
 impl Level {
     /// A level of zeroed patches on `boxes`, all owned by this (the only) process.
     pub fn new(geom: Geometry, boxes: &[IndexBox], ghost: IntVect, ncomp: usize) -> Self {
-        Self::distributed(geom, boxes, ghost, ncomp, vec![0; boxes.len()], Comm::single())
+        Self::replacing(geom, boxes, ghost, ncomp, vec![0; boxes.len()], Comm::single(), None).0
     }
 
     /// A level of patches on `boxes`, patch `i` owned by rank `owners[i]` of `comm`:
-    /// zeroed here when this rank owns it, a placeholder otherwise.
-    pub fn distributed(
-        geom: Geometry,
-        boxes: &[IndexBox],
-        ghost: IntVect,
-        ncomp: usize,
-        owners: Vec<usize>,
-        comm: Comm,
-    ) -> Self {
-        Self::replacing(geom, boxes, ghost, ncomp, owners, comm, None).0
-    }
-
-    /// [`Level::distributed`], for a new layout of level `old`: a patch of this rank
-    /// whose box an old patch of this rank has takes that patch whole (its valid data
-    /// stay; its ghost cells are stale until the next fill), and the old one becomes a
-    /// placeholder. A regrid that moves a few boxes then allocates and copies only those.
-    /// Also returns which patches were taken.
+    /// zeroed here when this rank owns it, a placeholder otherwise. Given an `old`
+    /// level (a regrid's new layout of it), a patch of this rank whose box an old patch
+    /// of this rank has takes that patch whole (its valid data stay; its ghost cells are
+    /// stale until the next fill), and the old one becomes a placeholder: a regrid that
+    /// moves a few boxes then allocates and copies only those. Also returns which
+    /// patches were taken.
     pub fn replacing(
         geom: Geometry,
         boxes: &[IndexBox],
