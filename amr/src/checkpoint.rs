@@ -4,7 +4,9 @@
 //! resolved deck (`deck`) and the driver's counters; per level a group `level_N` with
 //! its times and step count, `boxes` (n x 6 cell indices) and `data` (every patch's
 //! valid cells, patch after patch, in storage order). Every dataset carries an FNV-1a
-//! checksum of its bytes, verified on read. A file is written under a temporary name,
+//! checksum of its bytes, verified on read, and the attributes (deck text, counters,
+//! times) one checksum together (`attributes_checksum`, from format version 2 on), so
+//! that no value a restart reads goes unchecked. A file is written under a temporary name,
 //! flushed to disk and renamed, so a crash mid-write never leaves a damaged checkpoint
 //! under a checkpoint's name.
 
@@ -14,8 +16,13 @@ use ndarray::Array4;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Version of the layout below; a reader refuses any other.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the layout below. Version 1 had no `attributes_checksum`; its files are
+/// still read (their datasets are verified, their attributes cannot be); a reader
+/// refuses any other version.
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The oldest format version this program reads.
+const OLDEST_READABLE_VERSION: u32 = 1;
 
 /// One level as stored.
 #[derive(Clone, Debug, PartialEq)]
@@ -71,6 +78,34 @@ pub fn checksum(values: impl IntoIterator<Item = u64>) -> u64 {
         }
     }
     h
+}
+
+/// Checksum of every value of a checkpoint stored as an attribute rather than in a
+/// verified dataset: the texts (length, then bytes), the counters and the level times.
+fn attributes_checksum(chk: &Checkpoint) -> u64 {
+    fn text(s: &str) -> impl Iterator<Item = u64> + '_ {
+        std::iter::once(s.len() as u64).chain(s.bytes().map(u64::from))
+    }
+    let h = &chk.hierarchy;
+    let tag_names: Vec<&str> = h.tag_counts.keys().map(|k| k.as_str()).collect();
+    let tag_names = tag_names.join("\n");
+    let counters = [
+        chk.step,
+        chk.next_plot_time.unwrap_or(f64::NAN).to_bits(),
+        h.regrids,
+        h.levels.len() as u64,
+    ];
+    let levels = h.levels.iter().flat_map(|level| {
+        let ncomp = level.data.first().map_or(0, |a| a.shape()[0]) as u64;
+        [level.t_old.to_bits(), level.t_new.to_bits(), level.steps, ncomp]
+    });
+    checksum(
+        text(&chk.program_version)
+            .chain(text(&chk.deck))
+            .chain(counters)
+            .chain(text(&tag_names))
+            .chain(levels),
+    )
 }
 
 /// A value whose 64 bits the checksum reads.
@@ -197,6 +232,9 @@ fn write_file(path: &Path, chk: &Checkpoint) -> hdf5::Result<()> {
         let ncomp = level.data.first().map_or(0, |a| a.shape()[0]) as u64;
         ds.new_attr::<u64>().create("ncomp")?.write_scalar(&ncomp)?;
     }
+    f.new_attr::<u64>()
+        .create("attributes_checksum")?
+        .write_scalar(&attributes_checksum(chk))?;
     f.flush()?;
     Ok(())
 }
@@ -223,9 +261,10 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, CheckpointError> {
         .attr("format_version")
         .and_then(|a| a.read_scalar::<u32>())
         .map_err(|_| err("missing attribute `format_version`: not a checkpoint of this program".into()))?;
-    if version != FORMAT_VERSION {
+    if !(OLDEST_READABLE_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(err(format!(
-            "checkpoint format version {version}; this program reads version {FORMAT_VERSION}"
+            "checkpoint format version {version}; this program reads versions \
+             {OLDEST_READABLE_VERSION} to {FORMAT_VERSION}"
         )));
     }
     let attr_text = |name: &str| -> Result<String, CheckpointError> {
@@ -322,7 +361,7 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, CheckpointError> {
             steps,
         });
     }
-    Ok(Checkpoint {
+    let chk = Checkpoint {
         program_version,
         deck,
         step,
@@ -335,5 +374,14 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint, CheckpointError> {
             regrids,
             tag_counts,
         },
-    })
+    };
+    if version >= 2 {
+        let stored = attr_u64("attributes_checksum")?;
+        if stored != attributes_checksum(&chk) {
+            return Err(err(
+                "checksum mismatch in the attributes (deck, counters or level times): the file is damaged".into(),
+            ));
+        }
+    }
+    Ok(chk)
 }

@@ -23,10 +23,16 @@ const AMR_DECK: &str = "../inputs/verification/amr_conservation_2d.ron";
 /// periodic images, across ranks.
 const PERIODIC_AMR_DECK: &str = "../inputs/verification/periodic_amr_2d.ron";
 
+/// A fresh (emptied) scratch folder under the target directory.
 fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let dir = scratch_path(name);
     let _ = std::fs::remove_dir_all(&dir);
     dir
+}
+
+/// Where scratch folder `name` is, without emptying it.
+fn scratch_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join(name)
 }
 
 /// `mpirun -n RANKS amr run DECK --quiet --out OUT ARGS...` with one thread per rank,
@@ -190,4 +196,155 @@ fn refinement_across_periodic_boundaries_is_the_same_bytes_on_one_two_and_four_r
             "{ranks} ranks differ from one process"
         );
     }
+}
+
+/// Writes deck `text` into a fresh scratch folder `name`; its path.
+fn deck_file(name: &str, text: &str) -> String {
+    let dir = scratch(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("deck.ron");
+    std::fs::write(&path, text).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+/// Runs `deck` for `steps` steps in one process and on each rank count of `ranks`, and
+/// asserts the same final plotfile bytes; returns the number of levels.
+fn same_bytes_on(deck: &str, name: &str, steps: u64, ranks: &[usize]) -> usize {
+    let plotfile = single_process_reference(deck, &[], &format!("{name}-reference"), steps);
+    let levels = amr::plotfile::read_plotfile(&plotfile).unwrap().levels.len();
+    let reference = plot_bits(&plotfile);
+    let max_steps = format!("time.max_steps={steps}");
+    for &n in ranks {
+        let out = scratch(&format!("{name}-{n}"));
+        mpirun(deck, n, &out, &[&max_steps]);
+        assert_eq!(
+            plot_bits(&out.join(format!("plt{steps:05}"))),
+            reference,
+            "{name}: {n} ranks differ from one process"
+        );
+    }
+    levels
+}
+
+/// 1-D with physical boundaries (outflow at both ends) on three levels: Sod's tube,
+/// whose waves and refined patches are spread over the ranks.
+#[test]
+fn a_refined_1d_run_with_outflow_boundaries_is_the_same_bytes_on_one_to_three_ranks() {
+    let levels = same_bytes_on("../inputs/verification/sod_amr.ron", "mpi-sod-1d", 40, &[1, 2, 3]);
+    assert_eq!(levels, 3);
+}
+
+/// 3-D with a physical boundary of each kind: reflecting walls in x, outflow in y,
+/// periodic in z, and an off-centre blast whose waves reach the walls within the run,
+/// on two levels.
+#[test]
+fn a_refined_3d_run_with_walls_and_outflow_is_the_same_bytes_on_one_two_and_four_ranks() {
+    let deck = deck_file(
+        "mpi-blast-3d-deck",
+        r#"(
+    geometry: (cells: [16, 16, 16], prob_lo: [0.0, 0.0, 0.0], prob_hi: [1.0, 1.0, 1.0]),
+    boundaries: (x: (lo: Reflecting, hi: Reflecting), y: (lo: Outflow, hi: Outflow), z: (lo: Periodic, hi: Periodic)),
+    amr: (max_grid_size: 8, blocking_factor: 4, max_level: 1, ref_ratio: [2], regrid_int: 2,
+          criteria: [(name: "pressure", criterion: RelativeGradient(field: "pressure", threshold: 0.1))]),
+    time: (final_time: 1.0, cfl: 0.5),
+    physics: Euler(materials: {"gas": (gamma: 1.4)}),
+    initial: Regions(
+        background: (material: "gas", density: 1.0, velocity: [0.0, 0.0, 0.0], pressure: 1.0),
+        regions: [(shape: Sphere(center: [0.3, 0.6, 0.5], radius: 0.2),
+                   state: (material: "gas", density: 1.0, velocity: [0.0, 0.0, 0.0], pressure: 10.0))],
+    ),
+    output: (plot_initial: false),
+)"#,
+    );
+    let levels = same_bytes_on(&deck, "mpi-blast-3d", 16, &[1, 2, 4]);
+    assert_eq!(levels, 2);
+}
+
+/// An elastoplastic solid on two levels: a copper block at 400 m/s strikes a copper
+/// plate against a reflecting wall (elastic precursor, plastic shock, shear at the
+/// block's edges), outflow elsewhere.
+#[test]
+fn a_refined_solid_impact_is_the_same_bytes_on_one_two_and_three_ranks() {
+    let deck = deck_file(
+        "mpi-solid-deck",
+        r#"(
+    geometry: (cells: [32, 32], prob_lo: [0.0, 0.0], prob_hi: [0.002, 0.002]),
+    boundaries: (x: (lo: Reflecting, hi: Outflow), y: (lo: Outflow, hi: Outflow)),
+    amr: (max_grid_size: 16, blocking_factor: 4, max_level: 1, ref_ratio: [2], regrid_int: 2,
+          criteria: [(name: "fronts", criterion: Physics(name: "shock", threshold: 2e-4))]),
+    time: (final_time: 1.0, cfl: 0.5),
+    physics: Solid(material: "copper"),
+    initial: Regions(
+        background: (material: "copper", density: 8930.0, velocity: [0.0, 0.0], pressure: 0.0),
+        regions: [(shape: Box(lo: [0.0005, 0.0005], hi: [0.0015, 0.0015]),
+                   state: (material: "copper", density: 8930.0, velocity: [-400.0, 0.0], pressure: 0.0))],
+    ),
+    output: (plot_initial: false),
+)"#,
+    );
+    let levels = same_bytes_on(&deck, "mpi-solid", 20, &[1, 2, 3]);
+    assert_eq!(levels, 2);
+}
+
+/// A time-dependent inflow (a ramp from rest to Mach 2 over the run) into a refined
+/// 2-D channel: the inflow face's state interpolated in time on every rank, also for
+/// the fine ghost cells; and a checkpoint of two ranks taken during the ramp restarts
+/// on three to the same bytes.
+#[test]
+fn a_ramped_inflow_is_the_same_bytes_on_one_to_three_ranks_and_across_a_restart() {
+    let deck = deck_file(
+        "mpi-inflow-deck",
+        r#"(
+    geometry: (cells: [64, 16], prob_lo: [0.0, 0.0], prob_hi: [4.0, 1.0]),
+    boundaries: (
+        x: (lo: Inflow([(time: 0.0, state: (material: "gas", density: 1.0, velocity: [0.0, 0.0], pressure: 1.0)),
+                        (time: 0.5, state: (material: "gas", density: 2.0, velocity: [2.4, 0.0], pressure: 3.0))]),
+            hi: Outflow),
+        y: (lo: Reflecting, hi: Reflecting),
+    ),
+    amr: (max_grid_size: 16, blocking_factor: 4, max_level: 1, ref_ratio: [2], regrid_int: 2,
+          criteria: [(name: "inlet", criterion: Region(lo: [0.0, 0.0], hi: [0.5, 1.0])),
+                     (name: "waves", criterion: RelativeGradient(field: "pressure", threshold: 0.05))]),
+    time: (final_time: 1.0, cfl: 0.5),
+    physics: Euler(materials: {"gas": (gamma: 1.4)}),
+    initial: Regions(
+        background: (material: "gas", density: 1.0, velocity: [0.0, 0.0], pressure: 1.0),
+        regions: [(shape: Sphere(center: [2.0, 0.5], radius: 0.25),
+                   state: (material: "gas", density: 3.0, velocity: [0.0, 0.0], pressure: 1.0))],
+    ),
+    output: (plot_initial: false),
+)"#,
+    );
+    let levels = same_bytes_on(&deck, "mpi-inflow", 24, &[1, 2, 3]);
+    assert_eq!(levels, 2);
+    let reference = plot_bits(&scratch_path("mpi-inflow-reference").join("plt00024"));
+    let first = scratch("mpi-inflow-restart-first");
+    mpirun(
+        &deck,
+        2,
+        &first,
+        &["time.max_steps=12", "output.checkpoint_every_steps=12"],
+    );
+    let second = scratch("mpi-inflow-restart-second");
+    let checkpoint = first.join("chk00012.h5");
+    mpirun(
+        &deck,
+        3,
+        &second,
+        &["time.max_steps=24", "--restart", checkpoint.to_str().unwrap()],
+    );
+    assert_eq!(plot_bits(&second.join("plt00024")), reference);
+}
+
+/// Three levels in 3-D across periodic boundaries (the 3-D verification deck) on one,
+/// two and three ranks.
+#[test]
+fn a_refined_3d_periodic_run_is_the_same_bytes_on_one_two_and_three_ranks() {
+    let levels = same_bytes_on(
+        "../inputs/verification/periodic_amr_3d.ron",
+        "mpi-periodic-3d",
+        12,
+        &[1, 2, 3],
+    );
+    assert_eq!(levels, 3);
 }

@@ -1,8 +1,9 @@
 """yt reads the program's multi-level plotfiles as the program wrote them.
 
-Runs a small three-level deck with the `amr` binary (path in $AMR_BIN), then loads the
-final plotfile with yt and checks the levels, the boxes, every field's extrema and a
-line-out against what `amr info` and `amr lineout` (the program's own reader) report.
+Runs small three-level decks, in 2-D and in 3-D, with the `amr` binary (path in
+$AMR_BIN), then loads each final plotfile with yt and checks the levels, the boxes,
+every field's extrema and a line-out against what `amr info` and `amr lineout` (the
+program's own reader) report.
 """
 
 import os
@@ -22,13 +23,27 @@ def amr(*args):
     return subprocess.run([AMR, *args], check=True, capture_output=True, text=True).stdout
 
 
-@pytest.fixture(scope="module")
-def plotfile():
-    out = Path(tempfile.mkdtemp(prefix="amr-yt-"))
-    deck = ROOT / "inputs" / "verification" / "amr_conservation_2d.ron"
-    amr("run", str(deck), "--out", str(out), "--quiet", "time.max_steps=4", "amr.plot_tags=true")
+# Per case: the deck, its steps, the name of its tag field, and a line along x through
+# (y, z) that lies on no cell face of any level and crosses the refined region.
+CASES = {
+    "2d": ("amr_conservation_2d.ron", 4, "tag_density", (0.40234375,)),
+    "3d": ("periodic_amr_3d.ron", 4, "tag_density", (0.80078125, 0.89453125)),
+}
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def case(request):
+    deck, steps, tag, through = CASES[request.param]
+    out = Path(tempfile.mkdtemp(prefix=f"amr-yt-{request.param}-"))
+    deck = ROOT / "inputs" / "verification" / deck
+    amr("run", str(deck), "--out", str(out), "--quiet", f"time.max_steps={steps}", "amr.plot_tags=true")
     plots = sorted(p for p in out.iterdir() if p.name.startswith("plt"))
-    return plots[-1]
+    return plots[-1], tag, through
+
+
+@pytest.fixture
+def plotfile(case):
+    return case[0]
 
 
 def parse_info(text):
@@ -58,21 +73,22 @@ def test_levels_and_boxes_match(plotfile):
     for lev, boxes in enumerate(levels):
         grids = [g for g in ds.index.grids if g.Level == lev]
         assert len(grids) == len(boxes)
-        ours = sorted((lo[0], lo[1], hi[0], hi[1]) for lo, hi in boxes)
+        dim = ds.dimensionality
+        ours = sorted(tuple(lo[:dim]) + tuple(hi[:dim]) for lo, hi in boxes)
         theirs = sorted(
-            (g.get_global_startindex()[0], g.get_global_startindex()[1],
-             g.get_global_startindex()[0] + g.ActiveDimensions[0] - 1,
-             g.get_global_startindex()[1] + g.ActiveDimensions[1] - 1)
+            tuple(int(v) for v in g.get_global_startindex()[:dim])
+            + tuple(int(s + n - 1) for s, n in zip(g.get_global_startindex()[:dim], g.ActiveDimensions[:dim]))
             for g in grids
         )
         assert ours == theirs, f"level {lev}"
 
 
-def test_field_extrema_match(plotfile):
+def test_field_extrema_match(case):
+    plotfile, tag, _ = case
     yt.set_log_level(50)
     ds = yt.load(str(plotfile))
     _, fields = parse_info(amr("info", str(plotfile)))
-    assert {"density", "pressure", "x_momentum", "tag_density"} <= set(fields)
+    assert {"density", "pressure", "x_momentum", tag} <= set(fields)
     for name, (lo, hi) in fields.items():
         values = np.concatenate([g["boxlib", name].d.ravel() for g in ds.index.grids])
         # Tolerance: the values are the same 64-bit numbers.
@@ -80,12 +96,15 @@ def test_field_extrema_match(plotfile):
         assert values.max() == pytest.approx(hi, rel=1e-15, abs=1e-300), name
 
 
-def test_lineout_matches_yt_finest_data(plotfile):
+def test_lineout_matches_yt_finest_data(case):
+    plotfile, _, through = case
     yt.set_log_level(50)
     ds = yt.load(str(plotfile))
-    csv = amr("lineout", str(plotfile), "--field", "density", "--axis", "x", "--through", "0.40234375")
+    coords = ",".join(str(c) for c in through)
+    csv = amr("lineout", str(plotfile), "--field", "density", "--axis", "x", "--through", coords)
     rows = np.array([[float(v) for v in line.split(",")] for line in csv.splitlines()[1:]])
-    ray = ds.ortho_ray(0, (0.40234375, 0.5))
+    # yt's 2-D datasets have a unit-thickness z axis; its ray takes (y, z).
+    ray = ds.ortho_ray(0, through if len(through) == 2 else (through[0], 0.5))
     x = ray["index", "x"].d
     rho = ray["boxlib", "density"].d
     order = np.argsort(x)

@@ -9,22 +9,70 @@ pub fn input(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../inputs").join(rel)
 }
 
-/// A fresh scratch directory for one test's output.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("amr-verification-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A fresh scratch directory for one test's output, deleted when the guard is dropped,
+/// unless the test is failing (a panic is unwinding): then it is kept for inspection.
+pub struct Scratch(PathBuf);
+
+impl Scratch {
+    pub fn new(name: &str) -> Self {
+        let dir = std::env::temp_dir().join(format!("amr-verification-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        Scratch(dir)
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::thread::panicking() {
+            eprintln!("test output kept in {}", self.0.display());
+        } else {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+}
+
+/// [`Scratch::new`].
+pub fn scratch(name: &str) -> Scratch {
+    Scratch::new(name)
+}
+
+/// A finished run and the scratch directory that holds its output, which lives (and
+/// stays on disk) as long as this value.
+pub struct Ran {
+    pub outcome: RunOutcome,
+    pub dir: Scratch,
+}
+
+impl std::ops::Deref for Ran {
+    type Target = RunOutcome;
+    fn deref(&self) -> &RunOutcome {
+        &self.outcome
+    }
 }
 
 /// Runs deck `rel` (under `inputs/`) with overrides, quietly, into a scratch directory.
-pub fn run(rel: &str, name: &str, overrides: &[String]) -> RunOutcome {
+pub fn run(rel: &str, name: &str, overrides: &[String]) -> Ran {
     run_from(rel, name, overrides, None)
 }
 
 /// [`run`], continued from `checkpoint` (a restart) instead of the initial conditions.
-pub fn run_from(rel: &str, name: &str, overrides: &[String], checkpoint: Option<&Path>) -> RunOutcome {
+pub fn run_from(rel: &str, name: &str, overrides: &[String], checkpoint: Option<&Path>) -> Ran {
+    let dir = scratch(name);
     let options = RunOptions {
-        out: Some(scratch(name)),
+        out: Some(dir.to_path_buf()),
         overrides: overrides.to_vec(),
         quiet: true,
         record_integrals: true,
@@ -32,7 +80,8 @@ pub fn run_from(rel: &str, name: &str, overrides: &[String], checkpoint: Option<
         stop: None,
         comm: Default::default(),
     };
-    run_file(&input(rel), &options).unwrap_or_else(|e| panic!("{rel} failed: {e}"))
+    let outcome = run_file(&input(rel), &options).unwrap_or_else(|e| panic!("{rel} failed: {e}"));
+    Ran { outcome, dir }
 }
 
 /// Every file of a plotfile that holds data (not `job_info`, which records the thread
@@ -95,7 +144,7 @@ pub fn l1(a: &[f64], b: &[f64], dx: f64) -> f64 {
 }
 
 /// Runs deck text (written to a scratch file) quietly into a scratch directory.
-pub fn run_text(name: &str, text: &str) -> RunOutcome {
+pub fn run_text(name: &str, text: &str) -> Ran {
     let dir = scratch(name);
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("deck.ron");
@@ -109,7 +158,8 @@ pub fn run_text(name: &str, text: &str) -> RunOutcome {
         stop: None,
         comm: Default::default(),
     };
-    run_file(&path, &options).unwrap_or_else(|e| panic!("{name}: {e}"))
+    let outcome = run_file(&path, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+    Ran { outcome, dir }
 }
 
 /// The composite grid of a 1-D hierarchy: every cell no finer level covers, as

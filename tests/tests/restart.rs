@@ -5,7 +5,7 @@
 use amr::checkpoint::read_checkpoint;
 use apps::run::{run_file, RunOptions, RunOutcome};
 use std::path::{Path, PathBuf};
-use verification::harness::{input, plotfile_data_files, scratch};
+use verification::harness::{input, plotfile_data_files, scratch, Scratch};
 
 fn run(out: &Path, restart: Option<PathBuf>, overrides: &[&str], threads: usize) -> Result<RunOutcome, String> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
@@ -90,8 +90,9 @@ fn restart_may_change_refinement_but_not_physics() {
     assert!(err.contains("`boundaries` differs"), "{err}");
 }
 
-/// The checkpoints a run of restart_2d.ron (12 steps) writes with `overrides`, in order.
-fn checkpoints_written(name: &str, overrides: &[&str]) -> (Vec<PathBuf>, RunOutcome) {
+/// The checkpoints a run of restart_2d.ron (12 steps) writes with `overrides`, in order,
+/// the run, and the directory that holds them.
+fn checkpoints_written(name: &str, overrides: &[&str]) -> (Vec<PathBuf>, RunOutcome, Scratch) {
     let dir = scratch(name);
     let out = run(&dir, None, overrides, 2).unwrap();
     let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
@@ -100,7 +101,7 @@ fn checkpoints_written(name: &str, overrides: &[&str]) -> (Vec<PathBuf>, RunOutc
         .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("chk"))
         .collect();
     paths.sort();
-    (paths, out)
+    (paths, out, dir)
 }
 
 fn file_names(paths: &[PathBuf]) -> Vec<String> {
@@ -116,7 +117,7 @@ fn file_names(paths: &[PathBuf]) -> Vec<String> {
 #[test]
 fn checkpoints_by_simulated_and_by_wall_time() {
     let every = 0.004;
-    let (paths, out) = checkpoints_written(
+    let (paths, out, _dir) = checkpoints_written(
         "checkpoint-every-time",
         &[
             "output.checkpoint_every_steps=None",
@@ -143,7 +144,7 @@ fn checkpoints_by_simulated_and_by_wall_time() {
         );
     }
     assert_eq!(*times.last().unwrap(), final_time);
-    let (paths, _) = checkpoints_written(
+    let (paths, _, _dir) = checkpoints_written(
         "checkpoint-every-seconds",
         &[
             "output.checkpoint_every_steps=None",
@@ -168,16 +169,16 @@ fn old_checkpoints_beyond_the_kept_number_are_deleted() {
 }
 
 /// A fresh checkpoint to damage, and the directory it is in.
-fn checkpoint(name: &str) -> PathBuf {
+fn checkpoint(name: &str) -> (PathBuf, Scratch) {
     let dir = scratch(name);
     run(&dir, None, &["time.max_steps=3"], 2).unwrap();
-    dir.join("chk00003.h5")
+    (dir.join("chk00003.h5"), dir)
 }
 
 #[test]
 fn damaged_checkpoints_are_refused_with_the_file_and_the_problem() {
     // Truncated.
-    let chk = checkpoint("bad-truncated");
+    let (chk, _dir) = checkpoint("bad-truncated");
     let bytes = std::fs::read(&chk).unwrap();
     std::fs::write(&chk, &bytes[..bytes.len() / 2]).unwrap();
     let err = read_checkpoint(&chk).unwrap_err().to_string();
@@ -187,7 +188,7 @@ fn damaged_checkpoints_are_refused_with_the_file_and_the_problem() {
     );
 
     // Wrong format version.
-    let chk = checkpoint("bad-version");
+    let (chk, _dir) = checkpoint("bad-version");
     {
         let f = hdf5::File::open_rw(&chk).unwrap();
         f.delete_attr("format_version").unwrap();
@@ -199,12 +200,12 @@ fn damaged_checkpoints_are_refused_with_the_file_and_the_problem() {
     }
     let err = read_checkpoint(&chk).unwrap_err().to_string();
     assert!(
-        err.contains("format version 99") && err.contains("reads version 1"),
+        err.contains("format version 99") && err.contains("reads versions 1 to 2"),
         "{err}"
     );
 
     // A value changed behind the checksum's back.
-    let chk = checkpoint("bad-checksum");
+    let (chk, _dir) = checkpoint("bad-checksum");
     {
         let f = hdf5::File::open_rw(&chk).unwrap();
         let ds = f.dataset("level_1/data").unwrap();
@@ -216,7 +217,7 @@ fn damaged_checkpoints_are_refused_with_the_file_and_the_problem() {
     assert!(err.contains("checksum mismatch in dataset `level_1/data`"), "{err}");
 
     // A missing dataset.
-    let chk = checkpoint("bad-missing");
+    let (chk, _dir) = checkpoint("bad-missing");
     {
         let f = hdf5::File::open_rw(&chk).unwrap();
         f.unlink("level_0/boxes").unwrap();
@@ -236,4 +237,65 @@ fn damaged_checkpoints_are_refused_with_the_file_and_the_problem() {
         err.contains("missing dataset `level_0/boxes`") && err.contains("chk00003.h5"),
         "{err}"
     );
+}
+
+/// Overwrites scalar attribute `name` of `object` (the file or a group) with `value`.
+fn set_attr<T: hdf5::H5Type>(object: &hdf5::Group, name: &str, value: &T) {
+    object.delete_attr(name).unwrap();
+    object
+        .new_attr::<T>()
+        .create(name)
+        .unwrap()
+        .write_scalar(value)
+        .unwrap();
+}
+
+/// The values stored as attributes (the deck text, the step counter, a level's time)
+/// are covered by a checksum too: a changed one is refused, not restarted from.
+#[test]
+fn checkpoints_with_changed_attributes_or_deck_text_are_refused() {
+    use hdf5::types::VarLenUnicode;
+    let damaged = |name: &str, damage: &dyn Fn(&hdf5::File)| {
+        let (chk, dir) = checkpoint(name);
+        read_checkpoint(&chk).expect("the undamaged checkpoint reads");
+        damage(&hdf5::File::open_rw(&chk).unwrap());
+        (read_checkpoint(&chk).unwrap_err().to_string(), chk, dir)
+    };
+    let expect_refused = |err: &str| {
+        assert!(
+            err.contains("chk00003.h5") && err.contains("checksum mismatch in the attributes"),
+            "{err}"
+        );
+    };
+    let (err, _, _dir) = damaged("attr-step", &|f| set_attr(f, "step", &4u64));
+    expect_refused(&err);
+    let (err, _, _dir) = damaged("attr-time", &|f| {
+        let g = f.group("level_1").unwrap();
+        let t: f64 = g.attr("t_new").unwrap().read_scalar().unwrap();
+        set_attr(&g, "t_new", &(t * (1.0 + 1e-15)));
+    });
+    expect_refused(&err);
+    let (err, chk, _dir) = damaged("attr-deck", &|f| {
+        let deck: VarLenUnicode = f.attr("deck").unwrap().read_scalar().unwrap();
+        let changed = deck.as_str().replacen("1.4", "1.5", 1);
+        assert_ne!(changed, deck.as_str());
+        set_attr(f, "deck", &changed.parse::<VarLenUnicode>().unwrap());
+    });
+    expect_refused(&err);
+    // Through the program: a bad-input refusal naming the file.
+    let err = refused(&scratch("attr-deck-run"), chk, &[]);
+    expect_refused(&err);
+}
+
+/// Files of format version 1 (before the attributes had a checksum) still restart.
+#[test]
+fn version_1_checkpoints_still_restart() {
+    let (chk, _dir) = checkpoint("version-1");
+    let current = read_checkpoint(&chk).unwrap();
+    {
+        let f = hdf5::File::open_rw(&chk).unwrap();
+        f.delete_attr("attributes_checksum").unwrap();
+        set_attr(&f, "format_version", &1u32);
+    }
+    assert_eq!(read_checkpoint(&chk).unwrap(), current);
 }
