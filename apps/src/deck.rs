@@ -275,12 +275,35 @@ pub enum InitialDeck {
         background: StateDeck,
         regions: Vec<RegionDeck>,
     },
-    /// density = base + amplitude sin(2 pi (x - lo) / L) along `axis`, in uniform
-    /// velocity and pressure: an exact solution that only translates.
+    /// density = base + amplitude g(theta) in uniform velocity and pressure: an exact
+    /// solution that only translates, for orders of accuracy. The phase theta runs from 0
+    /// to 2 pi once over the domain along `axis`, or, with `wave_numbers` instead, is
+    /// `2 pi sum_d k_d (x_d - lo_d) / L_d` (periodic on the domain at an angle to the
+    /// grid, as in `PlaneWave`, so that every sweep sees the wave); give one of the two.
+    /// `profile` picks g (default `Sine`, the original wave).
     EntropyWave {
         base: StateDeck,
         amplitude: f64,
-        axis: usize,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        axis: Option<usize>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        wave_numbers: Option<Vec<i64>>,
+        #[serde(default)]
+        profile: WaveProfile,
+    },
+    /// Shu's isentropic vortex (2-D, one ideal gas; Shu, "Essentially non-oscillatory
+    /// and weighted essentially non-oscillatory schemes for hyperbolic conservation
+    /// laws", NASA CR-97-206253, 1997): on the uniform `base` state, at (x', y') from
+    /// `center` (the nearest periodic image on periodic axes), r^2 = x'^2 + y'^2, the
+    /// velocity gains strength / (2 pi) e^((1 - r^2) / 2) (-y', x') and the temperature
+    /// T = p / rho falls by (gamma - 1) strength^2 / (8 gamma pi^2) e^(1 - r^2) at the base
+    /// entropy (rho and p follow T isentropically). The pressure gradient balances the
+    /// swirl, so the exact solution is the vortex carried along by the base velocity: a
+    /// smooth, genuinely 2-D nonlinear test. The core radius is 1 length unit.
+    IsentropicVortex {
+        base: StateDeck,
+        center: Vec<f64>,
+        strength: f64,
     },
     /// A periodic shear layer (2-D): `inner` state for |y - centre| < width / 2 moving
     /// at +speed along x, `outer` at -speed, with tanh profiles of thickness `thickness`
@@ -318,6 +341,35 @@ pub enum InitialDeck {
         #[serde(default = "default_noise_wave_number")]
         max_wave_number: i64,
     },
+}
+
+/// The shape g(theta) of an [`InitialDeck::EntropyWave`] over one period of its phase,
+/// 0 <= theta < 2 pi.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum WaveProfile {
+    /// sin(theta).
+    #[default]
+    Sine,
+    /// The test of Henrick, Aslam & Powers (J. Comput. Phys. 207, 2005) for WENO at
+    /// critical points: sin(pi s - sin(pi s) / pi) with s = theta / pi - 1, which is their
+    /// u0(s) on [-1, 1] when the domain is [-1, 1]. Its critical points have g' = 0 and
+    /// g'' != 0, where WENO-JS weights stray from the linear ones and the order drops;
+    /// WENO-Z keeps fifth order there (Borges, Carmona, Costa & Don, J. Comput. Phys. 227,
+    /// 2008).
+    Henrick,
+}
+
+impl WaveProfile {
+    /// g(theta), for any real theta (g has period 2 pi).
+    pub fn at(self, theta: f64) -> f64 {
+        match self {
+            WaveProfile::Sine => theta.sin(),
+            WaveProfile::Henrick => {
+                let s = theta - std::f64::consts::PI;
+                (s - s.sin() / std::f64::consts::PI).sin()
+            }
+        }
+    }
 }
 
 fn default_noise_modes() -> usize {
@@ -637,7 +689,85 @@ impl Deck {
 
 #[cfg(test)]
 mod tests {
-    use super::field_line;
+    use super::{field_line, load_deck, parse_deck, DeckError, InitialDeck, WaveProfile};
+    use std::path::{Path, PathBuf};
+
+    fn verification_deck(name: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../inputs/verification")
+            .join(name)
+    }
+
+    /// The smooth-problem decks load, their resolved text (what outputs and checkpoints
+    /// record) loads back to the same deck, and a deck written before `profile` and
+    /// `wave_numbers` existed still means the sine wave along its axis.
+    #[test]
+    fn smooth_problem_decks_load_and_round_trip() {
+        for name in ["entropy_wave.ron", "henrick_advection.ron", "isentropic_vortex.ron"] {
+            let path = verification_deck(name);
+            let (deck, resolved) = load_deck(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+            let (again, _) = parse_deck(&resolved, &path, &[]).unwrap_or_else(|e| panic!("{e}\n{resolved}"));
+            assert_eq!(again, deck, "{name}");
+        }
+        let (deck, _) = load_deck(&verification_deck("entropy_wave.ron"), &[]).unwrap();
+        assert!(matches!(
+            deck.initial,
+            InitialDeck::EntropyWave {
+                axis: Some(0),
+                wave_numbers: None,
+                profile: WaveProfile::Sine,
+                ..
+            }
+        ));
+    }
+
+    /// Each smooth problem refuses, by field, the settings it cannot set up.
+    #[test]
+    fn smooth_problems_refuse_what_they_cannot_set_up() {
+        let cases = [
+            (
+                "isentropic_vortex.ron",
+                "strength: 5.0",
+                "strength: 20.0",
+                "initial.strength",
+            ),
+            (
+                "isentropic_vortex.ron",
+                "center: [5.0, 5.0]",
+                "center: [5.0]",
+                "initial.center",
+            ),
+            (
+                "isentropic_vortex.ron",
+                "(gamma: 1.4)",
+                "(gamma: 1.4, p_inf: 0.5)",
+                "initial.base.material",
+            ),
+            (
+                "henrick_advection.ron",
+                "wave_numbers: [1, 1]",
+                "wave_numbers: [0, 0]",
+                "initial.wave_numbers",
+            ),
+            (
+                "henrick_advection.ron",
+                "wave_numbers: [1, 1]",
+                "wave_numbers: [1, 1], axis: 0",
+                "initial",
+            ),
+            ("henrick_advection.ron", "wave_numbers: [1, 1],", "", "initial"),
+            ("entropy_wave.ron", "axis: 0", "axis: 1", "initial.axis"),
+        ];
+        for (name, from, to, want) in cases {
+            let path = verification_deck(name);
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(text.contains(from), "{name} has no `{from}`");
+            match parse_deck(&text.replace(from, to), &path, &[]) {
+                Err(DeckError::Invalid { field, .. }) => assert_eq!(field, want, "{name}: `{to}`"),
+                other => panic!("{name} with `{to}`: expected a refusal of {want}, got {other:?}"),
+            }
+        }
+    }
 
     #[test]
     fn field_lines_follow_the_nesting_and_skip_comments_and_strings() {

@@ -243,14 +243,43 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &Physics, geom: &G
                     .map_or_else(|| bg.clone(), |(_, u)| u.clone())
             })
         }
-        InitialDeck::EntropyWave { base, amplitude, axis } => {
+        InitialDeck::EntropyWave {
+            base,
+            amplitude,
+            axis,
+            wave_numbers,
+            profile,
+        } => {
             let to_conserved = physics.converter(deck, &base.material);
             let w0 = primitive(&base);
-            let (lo, len) = (geom.prob_lo[axis], geom.prob_hi[axis] - geom.prob_lo[axis]);
+            // Along an axis the phase is computed as it always was, so that decks written
+            // before `wave_numbers` existed give the same numbers bit for bit.
+            let phase: Box<dyn Fn([f64; 3]) -> f64 + Send + Sync> = match (axis, wave_numbers) {
+                (_, Some(k)) => {
+                    let plane = PlanePhase::new(geom, &k);
+                    Box::new(move |x| plane.at(x))
+                }
+                (Some(axis), None) => {
+                    let (lo, len) = (geom.prob_lo[axis], geom.prob_hi[axis] - geom.prob_lo[axis]);
+                    Box::new(move |x| 2.0 * std::f64::consts::PI * (x[axis] - lo) / len)
+                }
+                (None, None) => unreachable!("validated: an entropy wave has an axis or wave numbers"),
+            };
             Arc::new(move |x| {
-                let rho = w0.rho + amplitude * (2.0 * std::f64::consts::PI * (x[axis] - lo) / len).sin();
+                let rho = w0.rho + amplitude * profile.at(phase(x));
                 to_conserved(&Primitive { rho, ..w0 })
             })
+        }
+        InitialDeck::IsentropicVortex { base, center, strength } => {
+            let to_conserved = physics.converter(deck, &base.material);
+            let vortex = Vortex::new(
+                geom,
+                &center,
+                strength,
+                gas(deck, &base.material).gamma,
+                primitive(&base),
+            );
+            Arc::new(move |x| to_conserved(&vortex.at(x)))
         }
         InitialDeck::ShearLayer {
             inner,
@@ -334,6 +363,57 @@ impl PlanePhase {
 
     fn at(&self, x: [f64; 3]) -> f64 {
         (0..3).map(|d| self.k[d] * (x[d] - self.lo[d])).sum()
+    }
+}
+
+/// Shu's isentropic vortex on a uniform ideal-gas state (see
+/// [`InitialDeck::IsentropicVortex`]).
+struct Vortex {
+    center: [f64; 2],
+    /// Domain length of each axis that is periodic (distances wrap to the nearest image
+    /// there, so a vortex near a periodic edge is whole), `None` on the others.
+    period: [Option<f64>; 2],
+    /// Velocity amplitude `strength / (2 pi)`.
+    swirl: f64,
+    /// Temperature drop at the centre over e: `(gamma - 1) strength^2 / (8 gamma pi^2)`.
+    cooling: f64,
+    gamma: f64,
+    base: Primitive,
+}
+
+impl Vortex {
+    fn new(geom: &Geometry, center: &[f64], strength: f64, gamma: f64, base: Primitive) -> Self {
+        let pi = std::f64::consts::PI;
+        let period = [0, 1].map(|d| geom.periodic[d].then(|| geom.prob_hi[d] - geom.prob_lo[d]));
+        Vortex {
+            center: [center[0], center[1]],
+            period,
+            swirl: strength / (2.0 * pi),
+            cooling: (gamma - 1.0) * strength * strength / (8.0 * gamma * pi * pi),
+            gamma,
+            base,
+        }
+    }
+
+    fn at(&self, x: [f64; 3]) -> Primitive {
+        let offset = [0, 1].map(|d| {
+            let r = x[d] - self.center[d];
+            self.period[d].map_or(r, |l| r - l * (r / l).round())
+        });
+        let r2 = offset[0] * offset[0] + offset[1] * offset[1];
+        let du = self.swirl * (0.5 * (1.0 - r2)).exp();
+        let t0 = self.base.p / self.base.rho;
+        // T / T0 along the base isentrope: rho ~ T^(1 / (gamma - 1)), p ~ T^(gamma / (gamma - 1)).
+        let ratio = 1.0 - self.cooling * (1.0 - r2).exp() / t0;
+        let rho = self.base.rho * ratio.powf(1.0 / (self.gamma - 1.0));
+        let mut velocity = self.base.velocity;
+        velocity[0] -= du * offset[1];
+        velocity[1] += du * offset[0];
+        Primitive {
+            rho,
+            velocity,
+            p: self.base.p * ratio.powf(self.gamma / (self.gamma - 1.0)),
+        }
     }
 }
 

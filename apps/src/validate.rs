@@ -241,15 +241,62 @@ fn validate_initial(deck: &Deck, dim: usize) -> Result<(), Refusal> {
                 }
             }
         }
-        InitialDeck::EntropyWave { base, amplitude, axis } => {
+        InitialDeck::EntropyWave {
+            base,
+            amplitude,
+            axis,
+            wave_numbers,
+            ..
+        } => {
             validate_state(deck, dim, base, "initial.base")?;
-            if *axis >= dim {
-                return refuse("initial.axis", format!("must be below {dim}"));
+            match (axis, wave_numbers) {
+                (Some(_), Some(_)) | (None, None) => {
+                    return refuse("initial", "EntropyWave needs one of `axis` and `wave_numbers`");
+                }
+                (Some(axis), None) if *axis >= dim => {
+                    return refuse("initial.axis", format!("must be below {dim}"));
+                }
+                (None, Some(k)) if k.len() != dim || k.iter().all(|&k| k == 0) => {
+                    return refuse("initial.wave_numbers", format!("needs {dim} integers, not all zero"));
+                }
+                _ => {}
             }
             if !(amplitude.abs() < base.density) {
                 return refuse(
                     "initial.amplitude",
                     "must be smaller than the base density, or density turns negative",
+                );
+            }
+        }
+        InitialDeck::IsentropicVortex { base, center, strength } => {
+            if dim != 2 {
+                return refuse("initial", "IsentropicVortex is a 2-D problem");
+            }
+            let PhysicsDeck::Euler { materials } = &deck.physics else {
+                return refuse("initial", "IsentropicVortex is a problem of Euler physics");
+            };
+            validate_state(deck, dim, base, "initial.base")?;
+            let gas = &materials[&base.material];
+            if gas.p_inf != 0.0 {
+                return refuse(
+                    "initial.base.material",
+                    "the isentropic vortex is set up for an ideal gas (p_inf = 0)",
+                );
+            }
+            if center.len() != dim || center.iter().any(|c| !c.is_finite()) {
+                return refuse("initial.center", format!("needs {dim} finite entries"));
+            }
+            // The temperature p / rho at the centre, T0 - (gamma - 1) eps^2 e / (8 gamma pi^2).
+            let pi = std::f64::consts::PI;
+            let drop = (gas.gamma - 1.0) * strength * strength * std::f64::consts::E / (8.0 * gas.gamma * pi * pi);
+            if !(strength.is_finite() && drop < base.pressure / base.density) {
+                return refuse(
+                    "initial.strength",
+                    format!(
+                        "must be finite, and small enough that the core keeps a positive temperature \
+                         (it would fall by {drop:.3} from p / rho = {:.3})",
+                        base.pressure / base.density
+                    ),
                 );
             }
         }
