@@ -103,15 +103,29 @@ mod tests {
         w
     }
 
+    /// Equal subsonic states (so the star branch runs) give the Euler flux, written out
+    /// here: mass `rho u`, momenta `rho u^2 + p` and `rho v u`, energy `(E + p) u` with
+    /// `E = alpha p + beta + rho (u^2 + v^2) / 2` (stiffened gas, `alpha = 1 / (gamma -
+    /// 1)`), the advected parameters `u alpha`, `u beta`; the face velocity is `u`.
     #[test]
-    fn consistent_with_the_physical_flux() {
-        let w = state(1.3, 0.4, -0.2, 2.0);
-        let (f, uf) = hllc::<1, false>(&w, &w);
-        let exact = physical_flux::<1, false>(&w);
-        for c in 0..NSLOT {
-            assert!((f[c] - exact[c]).abs() < 1e-14, "slot {c}");
+    fn equal_states_give_the_flux_of_the_equations() {
+        let (rho, u, v, p) = (1.3, 0.4, -0.2, 2.0);
+        let mut w = state(rho, u, v, p);
+        w[BETA] = 0.7;
+        let energy = 2.5 * p + 0.7 + 0.5 * rho * (u * u + v * v);
+        let want = [
+            (RHO, rho * u),
+            (UN, rho * u * u + p),
+            (UT1, rho * v * u),
+            (ENERGY, (energy + p) * u),
+            (ALPHA, u * 2.5),
+            (BETA, u * 0.7),
+        ];
+        let (f, uf) = hllc::<1, true>(&w, &w);
+        for (c, value) in want {
+            assert!((f[c] - value).abs() < 1e-14, "slot {c}: {} vs {value}", f[c]);
         }
-        assert_eq!(uf, 0.4);
+        assert!((uf - u).abs() < 1e-15, "face velocity {uf}");
     }
 
     /// HLLC resolves an isolated stationary contact exactly: no mass flux, pressure only.
