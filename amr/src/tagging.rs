@@ -180,14 +180,23 @@ fn evaluate_on(
             let f = pf.field(field)?;
             per_cell(&|o| f[o] < *value)
         }
-        Criterion::Region { lo, hi } => pf
-            .valid
-            .cells()
-            .map(|p| {
-                let x = pf.geom.cell_center(p);
-                (0..pf.geom.dim).all(|d| x[d] >= lo[d] && x[d] <= hi[d])
-            })
-            .collect(),
+        Criterion::Region { lo, hi } => {
+            let dim = pf.geom.dim;
+            if lo.len() < dim || hi.len() < dim {
+                return Err(format!(
+                    "Region needs a bound per axis ({dim}); it has {} in lo and {} in hi",
+                    lo.len(),
+                    hi.len()
+                ));
+            }
+            pf.valid
+                .cells()
+                .map(|p| {
+                    let x = pf.geom.cell_center(p);
+                    (0..dim).all(|d| x[d] >= lo[d] && x[d] <= hi[d])
+                })
+                .collect()
+        }
         Criterion::TimeWindow { start, end } => vec![pf.time >= *start && pf.time <= *end; offsets.len()],
         Criterion::Any(list) | Criterion::All(list) => {
             let all = matches!(criterion, Criterion::All(_));
@@ -214,87 +223,4 @@ fn max_half_difference(f: &[f64], o: usize, strides: &[usize]) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn patch_fields<'a>(
-        valid: IndexBox,
-        region: IndexBox,
-        names: &'a [String],
-        values: &'a [f64],
-        geom: &'a PatchGeometry,
-        time: f64,
-        physics: &'a dyn Fn(&str, f64) -> Option<Vec<bool>>,
-    ) -> PatchFields<'a> {
-        PatchFields {
-            valid,
-            region,
-            names,
-            values,
-            geom,
-            time,
-            physics,
-        }
-    }
-
-    #[test]
-    fn gradients_thresholds_regions_and_combinations() {
-        // 1-D: f = 0 for i < 5, 1 from 5 on; cells 0..9 valid, region -1..10.
-        let valid = IndexBox::new([0, 0, 0], [9, 0, 0]);
-        let region = IndexBox::new([-1, 0, 0], [10, 0, 0]);
-        let f: Vec<f64> = (-1..=10).map(|i| if i >= 5 { 1.0 } else { 0.0 }).collect();
-        let names = vec!["rho".to_string()];
-        let geom = PatchGeometry {
-            dim: 1,
-            dx: [0.1, 1.0, 1.0],
-            prob_lo: [0.0; 3],
-        };
-        let none = |_: &str, _: f64| None;
-        let pf = patch_fields(valid, region, &names, &f, &geom, 0.5, &none);
-        let tagged = |c: &Criterion| -> Vec<usize> {
-            evaluate(c, &pf)
-                .unwrap()
-                .iter()
-                .enumerate()
-                .filter(|(_, t)| **t)
-                .map(|(i, _)| i)
-                .collect()
-        };
-        let grad = Criterion::Gradient {
-            field: "rho".into(),
-            threshold: 0.25,
-        };
-        assert_eq!(tagged(&grad), vec![4, 5]);
-        let above = Criterion::Above {
-            field: "rho".into(),
-            value: 0.5,
-        };
-        assert_eq!(tagged(&above), vec![5, 6, 7, 8, 9]);
-        let region_c = Criterion::Region {
-            lo: vec![0.0],
-            hi: vec![0.3],
-        };
-        assert_eq!(tagged(&region_c), vec![0, 1, 2]);
-        assert_eq!(tagged(&Criterion::All(vec![grad.clone(), above.clone()])), vec![5]);
-        assert_eq!(
-            tagged(&Criterion::Any(vec![grad.clone(), region_c])),
-            vec![0, 1, 2, 4, 5]
-        );
-        let lohner = Criterion::Loehner {
-            field: "rho".into(),
-            threshold: 0.8,
-            noise: 0.01,
-        };
-        assert_eq!(tagged(&lohner), vec![4, 5]);
-        let late = Criterion::TimeWindow { start: 0.6, end: 1.0 };
-        assert!(tagged(&late).is_empty());
-        assert!(evaluate(
-            &Criterion::Above {
-                field: "nope".into(),
-                value: 0.0
-            },
-            &pf
-        )
-        .is_err());
-    }
-}
+mod tests;
