@@ -10,12 +10,26 @@ pub enum Interpolation {
     PiecewiseConstant,
 }
 
+/// How refluxing corrects a component in the coarse cells beside a finer level.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reflux {
+    /// Not at all: a value the module sets pointwise after each stage (a rate, a flag).
+    None,
+    /// A conservation law: by the difference of the fine and the coarse flux.
+    Conserved,
+    /// A scalar phi advected in quasi-conservative form, d phi/dt = -div(u phi) + phi div u
+    /// (Johnsen & Colonius, J. Comput. Phys. 219, 2006): its face-flux slot holds
+    /// u_face phi and slot `face_velocity` (beyond the components, see
+    /// [`crate::physics::PhysicsModule::face_slots`]) the normal face velocity u_face; the
+    /// correction is the flux difference minus phi times the face-velocity difference.
+    Advected { face_velocity: usize },
+}
+
 /// Name and transfer rules of one state component.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ComponentInfo {
     pub name: String,
-    /// Conserved components are refluxed at coarse-fine faces; others are not.
-    pub conserved: bool,
+    pub reflux: Reflux,
     pub interpolation: Interpolation,
     /// Sign the component takes in a mirror image across a wall normal to each axis:
     /// -1 for the vector component along that axis (normal momentum), +1 otherwise.
@@ -27,7 +41,7 @@ impl ComponentInfo {
     pub fn conserved_scalar(name: &str) -> Self {
         ComponentInfo {
             name: name.to_string(),
-            conserved: true,
+            reflux: Reflux::Conserved,
             interpolation: Interpolation::ConservativeLinear,
             reflect_parity: [1.0; 3],
         }
@@ -43,10 +57,19 @@ impl ComponentInfo {
         }
     }
 
-    /// A non-conserved, advected scalar (material parameters, level sets).
-    pub fn advected_scalar(name: &str) -> Self {
+    /// A value the module sets pointwise after each stage, not refluxed.
+    pub fn pointwise_scalar(name: &str) -> Self {
         ComponentInfo {
-            conserved: false,
+            reflux: Reflux::None,
+            ..Self::conserved_scalar(name)
+        }
+    }
+
+    /// A scalar advected in quasi-conservative form (material parameters) whose face
+    /// velocity the module writes to face-flux slot `face_velocity`.
+    pub fn advected_scalar(name: &str, face_velocity: usize) -> Self {
+        ComponentInfo {
+            reflux: Reflux::Advected { face_velocity },
             ..Self::conserved_scalar(name)
         }
     }

@@ -8,11 +8,16 @@
 //! reflux adds -/+ (fine - coarse) / dx to the coarse cell outside the fine patch, on
 //! that cell's rank, which receives both parts. Keeping the parts apart until then
 //! fixes the order of the additions, so the result is the same on any rank count.
-//! Only conserved components are refluxed. Coarse cells under fine patches need no
-//! correction: average down overwrites them.
+//! Conserved components gain the flux difference. A scalar advected in quasi-conservative
+//! form (`Reflux::Advected`, d phi/dt = -div(u phi) + phi div u) gains the difference of
+//! its flux minus phi times the difference of the face velocity, the same update its
+//! source term makes, so that a uniform phi stays uniform across a coarse-fine face (the
+//! mixture parameters of two materials keep pressure and velocity in equilibrium).
+//! Coarse cells under fine patches need no correction: average down overwrites them.
 
 use crate::boxops::BoxIndex;
 use crate::comm::Comm;
+use crate::component::{ComponentInfo, Reflux};
 use crate::geometry::{Geometry, IndexBox, IntVect};
 use crate::patch::Patch;
 use crate::physics::FaceFluxes;
@@ -36,6 +41,16 @@ struct Face {
     target: Option<(usize, IntVect)>,
 }
 
+/// How one component is corrected, from the recorded face values.
+#[derive(Clone, Debug)]
+struct Correction {
+    component: usize,
+    /// Position of the component's flux among the recorded face-flux slots.
+    flux: usize,
+    /// For an advected scalar, the position of the face velocity among them.
+    face_velocity: Option<usize>,
+}
+
 /// The flux register between a coarse level and the next finer one.
 #[derive(Clone, Debug)]
 pub struct FluxRegister {
@@ -43,24 +58,56 @@ pub struct FluxRegister {
     faces: Vec<Face>,
     /// Where each fine patch's faces start in `faces` (and one past the last).
     fine_starts: Vec<usize>,
-    /// `fine[face * nconserved + n]`: the fine sum of the n-th conserved component.
+    /// `fine[face * slots.len() + n]`: the fine sum of face-flux slot `slots[n]`.
     fine: Vec<f64>,
-    /// `coarse[face * nconserved + n]`: the coarse flux.
+    /// `coarse[face * slots.len() + n]`: the coarse value.
     coarse: Vec<f64>,
-    conserved: Vec<usize>,
+    /// The face-flux slots recorded: the fluxes of the refluxed components, and the face
+    /// velocities advected scalars need.
+    slots: Vec<usize>,
+    corrections: Vec<Correction>,
     ratio: i64,
     dim: usize,
 }
 
+/// The face-flux slots to record and the corrections to make for components `comps`.
+fn plan(comps: &[ComponentInfo]) -> (Vec<usize>, Vec<Correction>) {
+    let mut slots = Vec::new();
+    let mut position = |slot: usize| match slots.iter().position(|&s| s == slot) {
+        Some(n) => n,
+        None => {
+            slots.push(slot);
+            slots.len() - 1
+        }
+    };
+    let corrections = comps
+        .iter()
+        .enumerate()
+        .filter_map(|(c, info)| {
+            let face_velocity = match info.reflux {
+                Reflux::None => return None,
+                Reflux::Conserved => None,
+                Reflux::Advected { face_velocity } => Some(position(face_velocity)),
+            };
+            Some(Correction {
+                component: c,
+                flux: position(c),
+                face_velocity,
+            })
+        })
+        .collect();
+    (slots, corrections)
+}
+
 impl FluxRegister {
     /// The register for fine patches `fine_boxes` over coarse patches `coarse_boxes`;
-    /// `coarse_geom` is the coarse level's geometry, `conserved` the refluxed components.
+    /// `coarse_geom` is the coarse level's geometry, `comps` the state's components.
     pub fn new(
         fine_boxes: &[IndexBox],
         coarse_boxes: &[IndexBox],
         coarse_geom: &Geometry,
         ratio: i64,
-        conserved: Vec<usize>,
+        comps: &[ComponentInfo],
     ) -> Self {
         let dim = coarse_geom.dim;
         let fine_coarsened: Vec<IndexBox> = fine_boxes.iter().map(|b| b.coarsen(ratio, dim)).collect();
@@ -134,13 +181,15 @@ impl FluxRegister {
         for i in 0..fine_boxes.len() {
             fine_starts[i + 1] += fine_starts[i];
         }
-        let fine = vec![0.0; faces.len() * conserved.len()];
+        let (slots, corrections) = plan(comps);
+        let fine = vec![0.0; faces.len() * slots.len()];
         FluxRegister {
             faces,
             fine_starts,
             coarse: fine.clone(),
             fine,
-            conserved,
+            slots,
+            corrections,
             ratio,
             dim,
         }
@@ -155,14 +204,14 @@ impl FluxRegister {
     /// Records the coarse level's step-integrated fluxes (`sums[j]` of coarse patch `j`,
     /// whose valid boxes are `coarse_boxes`; `None` for other ranks' patches).
     pub fn add_coarse(&mut self, sums: &[Option<&FaceFluxes>], coarse_boxes: &[IndexBox]) {
-        let conserved = &self.conserved;
-        faces_and_parts(&self.faces, &mut self.coarse, conserved.len()).for_each(|(face, part)| {
+        let slots = &self.slots;
+        faces_and_parts(&self.faces, &mut self.coarse, slots.len()).for_each(|(face, part)| {
             let Some(a) = sums[face.inside_patch] else {
                 return;
             };
             let a = &a.axes[face.axis];
             let (i, j, k) = local(face.face, coarse_boxes[face.inside_patch].lo);
-            for (d, &c) in part.iter_mut().zip(conserved) {
+            for (d, &c) in part.iter_mut().zip(slots) {
                 *d += a[[c, k, j, i]];
             }
         });
@@ -172,7 +221,7 @@ impl FluxRegister {
     /// step-integrated fluxes to ([`FinePart::add`]): apart, so that the fine level's
     /// parallel pass adds each patch's right after computing them.
     pub fn fine_parts(&mut self) -> Vec<FinePart<'_>> {
-        let nc = self.conserved.len();
+        let nc = self.slots.len();
         let mut rest = self.fine.as_mut_slice();
         self.fine_starts
             .windows(2)
@@ -182,7 +231,7 @@ impl FluxRegister {
                 FinePart {
                     faces: &self.faces[range[0]..range[1]],
                     part,
-                    conserved: &self.conserved,
+                    slots: &self.slots,
                     ratio: self.ratio,
                     dim: self.dim,
                 }
@@ -202,12 +251,17 @@ impl FluxRegister {
         comm: &Comm,
         dx: [f64; 3],
     ) {
-        let nc = self.conserved.len();
+        let nc = self.slots.len();
         let apply = |coarse: &mut [Patch], f: usize, (patch, cell): (usize, IntVect), fine: &[f64], crs: &[f64]| {
             let scale = self.faces[f].sign / dx[self.faces[f].axis];
-            for (n, &c) in self.conserved.iter().enumerate() {
-                let v = coarse[patch].get(c, cell) + scale * (fine[n] - crs[n]);
-                coarse[patch].set(c, cell, v);
+            for correction in &self.corrections {
+                let (c, n) = (correction.component, correction.flux);
+                let old = coarse[patch].get(c, cell);
+                let mut difference = fine[n] - crs[n];
+                if let Some(v) = correction.face_velocity {
+                    difference -= old * (fine[v] - crs[v]);
+                }
+                coarse[patch].set(c, cell, old + scale * difference);
             }
         };
         if comm.size() == 1 {
@@ -262,7 +316,7 @@ impl FluxRegister {
 pub struct FinePart<'a> {
     faces: &'a [Face],
     part: &'a mut [f64],
-    conserved: &'a [usize],
+    slots: &'a [usize],
     ratio: i64,
     dim: usize,
 }
@@ -274,7 +328,7 @@ impl FinePart<'_> {
         let (dim, r) = (self.dim, self.ratio);
         let subfaces = r.pow(dim as u32 - 1);
         let weight = 1.0 / subfaces as f64;
-        let nc = self.conserved.len();
+        let nc = self.slots.len();
         for (face, part) in self.faces.iter().zip(self.part.chunks_exact_mut(nc.max(1))) {
             let a = &sums.axes[face.axis];
             let (shape, values) = (a.shape(), a.as_slice().expect("flux arrays are contiguous"));
@@ -289,7 +343,7 @@ impl FinePart<'_> {
                 }
                 let (i, j, k) = local(p, fine_box.lo);
                 let cell = (k * ny + j) * nx + i;
-                for (d, &c) in part.iter_mut().zip(self.conserved) {
+                for (d, &c) in part.iter_mut().zip(self.slots) {
                     *d += weight * values[c * nx * ny * nz + cell];
                 }
             }
@@ -333,7 +387,8 @@ mod tests {
             f.axes.iter_mut().for_each(|a| a.fill(v));
             f
         };
-        let mut register = FluxRegister::new(fine, &coarse_boxes, &geom, 2, vec![0]);
+        let comps = [ComponentInfo::conserved_scalar("u")];
+        let mut register = FluxRegister::new(fine, &coarse_boxes, &geom, 2, &comps);
         let coarse_sums: Vec<FaceFluxes> = coarse_boxes.iter().map(|b| uniform(b, 1.0)).collect();
         register.add_coarse(&coarse_sums.iter().map(Some).collect::<Vec<_>>(), &coarse_boxes);
         for (part, b) in register.fine_parts().iter_mut().zip(fine) {
@@ -377,6 +432,49 @@ mod tests {
         for c in [corrections(&[lo]), c] {
             let total: f64 = c.iter().flat_map(|p| p.valid.cells().map(move |q| p.get(0, q))).sum();
             assert_eq!(total, 0.0);
+        }
+    }
+
+    /// An advected scalar phi = 0.5 everywhere, carried with face velocity 1 on the
+    /// coarse faces and 3 on the fine ones (its flux u phi, slot 1; the velocity, slot
+    /// 2): the density beside the fine patch gains -/+ 2 as before, phi stays 0.5
+    /// exactly (flux difference 1 minus phi times the velocity difference 2).
+    #[test]
+    fn a_uniform_advected_scalar_stays_uniform() {
+        let geom = Geometry::new(2, [16, 16, 1], [0.0; 3], [1.0; 3], [true, true, false]);
+        let coarse_boxes = chop_aligned(&geom.domain, 8, 8, 2);
+        let fine = [IndexBox::new([8, 8, 0], [15, 15, 0])];
+        let comps = [
+            ComponentInfo::conserved_scalar("rho"),
+            ComponentInfo::advected_scalar("phi", 2),
+        ];
+        let faces = |b: &IndexBox, u: f64| {
+            let mut f = FaceFluxes::new(b, 2, 3);
+            for a in &mut f.axes {
+                for (slot, v) in [u, 0.5 * u, u].into_iter().enumerate() {
+                    a.index_axis_mut(ndarray::Axis(0), slot).fill(v);
+                }
+            }
+            f
+        };
+        let mut register = FluxRegister::new(&fine, &coarse_boxes, &geom, 2, &comps);
+        let coarse_sums: Vec<FaceFluxes> = coarse_boxes.iter().map(|b| faces(b, 1.0)).collect();
+        register.add_coarse(&coarse_sums.iter().map(Some).collect::<Vec<_>>(), &coarse_boxes);
+        for (part, b) in register.fine_parts().iter_mut().zip(&fine) {
+            part.add(&faces(b, 3.0), b);
+        }
+        let mut coarse: Vec<Patch> = coarse_boxes.iter().map(|b| Patch::new(*b, [0; 3], 2)).collect();
+        for p in &mut coarse {
+            p.data.index_axis_mut(ndarray::Axis(0), 1).fill(0.5);
+        }
+        register.reflux(&mut coarse, &[0; 4], &[0], &Comm::single(), [1.0; 3]);
+        let at = |c: usize, q: IntVect| coarse.iter().find(|p| p.valid.contains(q)).unwrap().get(c, q);
+        assert_eq!(at(0, [3, 5, 0]), -2.0, "left of the fine patch");
+        assert_eq!(at(0, [8, 5, 0]), 2.0, "right of it");
+        for p in &coarse {
+            for q in p.valid.cells() {
+                assert_eq!(p.get(1, q), 0.5, "phi at {q:?}");
+            }
         }
     }
 }

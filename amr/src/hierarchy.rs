@@ -400,19 +400,12 @@ impl<'a> Hierarchy<'a> {
         )?;
         self.levels[l].coarse_fill = Some(plan);
         self.levels[l].interval = None;
-        let conserved: Vec<usize> = self
-            .comps()
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| c.conserved)
-            .map(|(i, _)| i)
-            .collect();
         self.levels[l - 1].register = Some(crate::flux_register::FluxRegister::new(
             &fine_boxes,
             &coarse_boxes,
             &self.geoms[l - 1],
             ratio,
-            conserved,
+            self.comps(),
         ));
         Ok(())
     }

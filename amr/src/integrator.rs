@@ -198,8 +198,8 @@ pub fn advance_level(
                     *w = Some((
                         patch.valid,
                         Array4::zeros((ncomp, s[2] as usize, s[1] as usize, s[0] as usize)),
-                        FaceFluxes::new(&patch.valid, pg.dim, ncomp),
-                        FaceFluxes::new(&patch.valid, pg.dim, ncomp),
+                        FaceFluxes::new(&patch.valid, pg.dim, physics.face_slots()),
+                        FaceFluxes::new(&patch.valid, pg.dim, physics.face_slots()),
                     ));
                 }
                 let (_, rhs, fluxes, sum) = w.as_mut().expect("allocated above");

@@ -35,17 +35,19 @@ impl PatchGeometry {
 /// `valid.lo + (i, j, k)` (the high face of the last cell is the extra entry).
 #[derive(Clone, Debug)]
 pub struct FaceFluxes {
+    /// Per axis, `(slot, nz, ny, nx)` over the faces normal to it.
     pub axes: Vec<Array4<f64>>,
 }
 
 impl FaceFluxes {
-    pub fn new(valid: &IndexBox, dim: usize, ncomp: usize) -> Self {
+    /// Zeroed values of `nslots` slots on every face of box `valid`.
+    pub fn new(valid: &IndexBox, dim: usize, nslots: usize) -> Self {
         let s = valid.size();
         let axes = (0..dim)
             .map(|d| {
                 let mut n = [s[0] as usize, s[1] as usize, s[2] as usize];
                 n[d] += 1;
-                Array4::zeros((ncomp, n[2], n[1], n[0]))
+                Array4::zeros((nslots, n[2], n[1], n[0]))
             })
             .collect();
         FaceFluxes { axes }
@@ -93,8 +95,16 @@ pub trait PhysicsModule: Send + Sync {
 
     /// The time derivative of the state on the valid cells of `state`, whose ghost cells
     /// are filled. `rhs` has the shape of the valid box; the face fluxes used go into
-    /// `fluxes` (the framework refluxes the conserved components at coarse-fine faces).
+    /// `fluxes`, one slot per component, then the further face values of
+    /// [`PhysicsModule::face_slots`] (the framework refluxes at coarse-fine faces with
+    /// them, as each component's [`crate::component::Reflux`] says).
     fn rhs(&self, state: &Patch, geom: &PatchGeometry, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes);
+
+    /// Values per face that `rhs` writes: one flux per component, plus face values
+    /// refluxing reads (the face velocity of [`crate::component::Reflux::Advected`]).
+    fn face_slots(&self) -> usize {
+        self.components().len()
+    }
 
     /// The largest stable time step on this patch at a CFL number of one.
     fn max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64;

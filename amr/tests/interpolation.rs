@@ -24,7 +24,7 @@ fn gvec(dim: usize, g: i64) -> IntVect {
 fn piecewise_constant(name: &str) -> ComponentInfo {
     ComponentInfo {
         interpolation: Interpolation::PiecewiseConstant,
-        ..ComponentInfo::advected_scalar(name)
+        ..ComponentInfo::pointwise_scalar(name)
     }
 }
 

@@ -65,8 +65,10 @@ impl Euler {
         }
         components.push(ComponentInfo::conserved_scalar("total_energy"));
         if multi_material {
-            components.push(ComponentInfo::advected_scalar("eos_alpha"));
-            components.push(ComponentInfo::advected_scalar("eos_beta"));
+            // The face velocity goes to the face-flux slot after the components.
+            let face_velocity = components.len() + 2;
+            components.push(ComponentInfo::advected_scalar("eos_alpha", face_velocity));
+            components.push(ComponentInfo::advected_scalar("eos_beta", face_velocity));
         }
         Euler {
             dim,
@@ -179,7 +181,6 @@ impl Euler {
     ) {
         rhs.fill(0.0);
         let dim = self.dim;
-        let ncomp = self.components.len();
         let energy = self.energy_index();
         let data = state.data.as_slice().expect("patch data is contiguous");
         let (alpha0, beta0) = (self.single.alpha(), self.single.beta());
@@ -238,6 +239,7 @@ impl Euler {
                     if MULTI {
                         fdata[(dim + 2) * lines.comp.face + o] = fl[ALPHA];
                         fdata[(dim + 3) * lines.comp.face + o] = fl[BETA];
+                        fdata[(dim + 4) * lines.comp.face + o] = u_face[f];
                     }
                 }
                 for m in 0..lines.len {
@@ -260,7 +262,7 @@ impl Euler {
                     }
                 }
             });
-            debug_assert!(ncomp * lines.comp.face == fdata.len());
+            debug_assert!(self.face_slots() * lines.comp.face == fdata.len());
         }
         LINE.set(Some(line));
     }
@@ -269,6 +271,11 @@ impl Euler {
 impl PhysicsModule for Euler {
     fn components(&self) -> &[ComponentInfo] {
         &self.components
+    }
+
+    fn face_slots(&self) -> usize {
+        // With two materials, the face velocity the mixture parameters' reflux needs.
+        self.components.len() + usize::from(self.multi_material)
     }
 
     fn ghost_width(&self) -> i64 {

@@ -99,11 +99,11 @@ impl Solid {
         for name in ["rho_plastic_strain", "rho_plastic_energy", "rho_elastic_energy"] {
             components.push(ComponentInfo::conserved_scalar(name));
         }
-        components.push(ComponentInfo::advected_scalar("plastic_strain_rate"));
+        components.push(ComponentInfo::pointwise_scalar("plastic_strain_rate"));
         // 0 or 1; piecewise constant so that refinement copies the latch, never blends it.
         components.push(ComponentInfo {
             interpolation: Interpolation::PiecewiseConstant,
-            ..ComponentInfo::advected_scalar("localized")
+            ..ComponentInfo::pointwise_scalar("localized")
         });
         debug_assert_eq!(components.len(), layout.ncomp);
         let thermal_strength = material.strength.as_ref().is_some_and(|s| {
