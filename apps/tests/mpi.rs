@@ -348,3 +348,16 @@ fn a_refined_3d_periodic_run_is_the_same_bytes_on_one_two_and_three_ranks() {
     );
     assert_eq!(levels, 3);
 }
+
+/// Two materials on three levels (a water disc in air, moving across a periodic face):
+/// the mixture parameters' face velocities travel with the flux register's parts.
+#[test]
+fn a_refined_two_material_run_is_the_same_bytes_on_one_two_and_three_ranks() {
+    let levels = same_bytes_on(
+        "../inputs/verification/interface_disc_2d.ron",
+        "mpi-interface",
+        16,
+        &[1, 2, 3],
+    );
+    assert_eq!(levels, 3);
+}
