@@ -1,6 +1,7 @@
 //! Tagging (refinement criteria on a level) and regridding: new boxes clustered from the
 //! tags, and the rebuild of the levels whose boxes changed.
 
+use super::average_down::copy_overlaps;
 use super::{Activity, CriterionFlags, Hierarchy, HierarchyError};
 use crate::cluster::{cover_for_finer, make_fine_boxes, morton_order, TagBitmap};
 use crate::coarse_fine::CoarseFinePlan;
@@ -246,33 +247,14 @@ impl Hierarchy<'_> {
                             .collect();
                     }
                 }
-                let me = self.comm.rank();
-                let (new_owners, patches) = (&level.owners, &mut level.patches);
-                patches
-                    .par_iter_mut()
-                    .zip(&overlaps)
-                    .enumerate()
-                    .filter(|(n, _)| new_owners[*n] == me)
-                    .for_each(|(_, (p, list))| {
-                        for (o, overlap) in list.iter().filter(|(o, _)| old.owners[*o] == me) {
-                            p.blend_from(&old.patches[*o], &old.patches[*o], 1.0, overlap);
-                        }
-                    });
-                let across: Vec<(usize, usize, IndexBox)> = overlaps
-                    .iter()
-                    .enumerate()
-                    .flat_map(|(n, list)| list.iter().map(move |&(o, overlap)| (n, o, overlap)))
-                    .filter(|&(n, o, _)| new_owners[n] != old.owners[o])
-                    .collect();
-                let ncomp = self.comps.len();
-                crate::comm::route(
+                copy_overlaps(
                     &self.comm,
-                    across.len(),
-                    |k| old.owners[across[k].1],
-                    |k| new_owners[across[k].0],
-                    |k| ncomp * across[k].2.num_cells() as usize,
-                    |k, out| old.patches[across[k].1].gather(&across[k].2, out),
-                    |k, values| patches[across[k].0].scatter(&across[k].2, values),
+                    self.comps.len(),
+                    |o| &old.patches[o],
+                    &old.owners,
+                    &mut level.patches,
+                    &level.owners,
+                    &overlaps,
                 );
             }
             // ...and interpolated from the coarser level elsewhere (whose ghost cells
