@@ -45,7 +45,7 @@ impl Hierarchy<'_> {
     pub(super) fn prolong_interval(&mut self, l: usize) {
         let (coarser, rest) = self.levels.split_at_mut(l);
         let (c, this) = (&coarser[l - 1], &mut rest[0]);
-        if !c.has_old || c.t_new == c.t_old {
+        if !c.finer_stepping_inside || c.t_new == c.t_old {
             return;
         }
         let times = (c.t_old, c.t_new);
@@ -64,7 +64,7 @@ impl Hierarchy<'_> {
         iv.times = times;
         plan.prolong_states(
             owners,
-            [&c.start, &c.level.patches],
+            [&c.step_start_state, &c.level.patches],
             &c.level.owners,
             dim,
             comps,
@@ -129,10 +129,10 @@ impl<'a> LevelFill<'a> {
 
 /// The coarse states a fill at `t` blends, and the weight of the new one.
 fn coarse_states(c: &AmrLevel, t: f64) -> (&[Patch], f64) {
-    if !c.has_old || c.t_new == c.t_old {
+    if !c.finer_stepping_inside || c.t_new == c.t_old {
         (&c.level.patches, 1.0)
     } else {
-        (&c.start, (t - c.t_old) / (c.t_new - c.t_old))
+        (&c.step_start_state, (t - c.t_old) / (c.t_new - c.t_old))
     }
 }
 
@@ -142,7 +142,7 @@ impl LevelFill<'_> {
     fn current_interval(&self) -> Option<&IntervalProlongation> {
         let (_, c) = self.coarse?;
         self.interval
-            .filter(|p| c.has_old && c.t_new != c.t_old && p.times == (c.t_old, c.t_new))
+            .filter(|p| c.finer_stepping_inside && c.t_new != c.t_old && p.times == (c.t_old, c.t_new))
     }
 }
 

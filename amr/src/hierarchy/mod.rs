@@ -72,9 +72,11 @@ pub struct AmrLevel {
     pub level: Level,
     /// The state at the start of the level's current step (`t_old`), ghost cells
     /// included: the RK stages' u0, and what a finer level interpolates from in time.
-    start: Vec<Patch>,
-    /// Whether `start` holds the old state of an interval a finer level is stepping in.
-    has_old: bool,
+    step_start_state: Vec<Patch>,
+    /// Whether a finer level is stepping inside this level's last step (from `t_old` to
+    /// `t_new`): then `step_start_state` is the old state of that interval, which the
+    /// finer level's coarse-fine fills interpolate from in time.
+    finer_stepping_inside: bool,
     /// The integrator's work arrays, kept between steps.
     work: StepWork,
     pub t_old: f64,
@@ -283,8 +285,8 @@ impl<'a> Hierarchy<'a> {
     fn wrap_level(&self, level: Level, t: f64) -> AmrLevel {
         AmrLevel {
             level,
-            start: Vec::new(),
-            has_old: false,
+            step_start_state: Vec::new(),
+            finer_stepping_inside: false,
             work: StepWork::default(),
             t_old: t,
             t_new: t,

@@ -94,10 +94,10 @@ impl Hierarchy<'_> {
         let dt = t_end - t;
         let has_finer = l < self.finest();
         let physics = self.physics;
-        // The step fills the ghost cells for t and keeps the state then in `start`: the RK
-        // stages' u0, and for a level with a finer one the old state that level
-        // interpolates from.
-        self.levels[l].has_old = false;
+        // The step fills the ghost cells for t and keeps the state then in
+        // `step_start_state`: the RK stages' u0, and for a level with a finer one the old
+        // state that level interpolates from.
+        self.levels[l].finer_stepping_inside = false;
         if l > 0 {
             self.prolong_interval(l);
         }
@@ -125,7 +125,7 @@ impl Hierarchy<'_> {
                 &mut fill,
                 t,
                 dt,
-                &mut this.start,
+                &mut this.step_start_state,
                 &mut self.timers,
                 &mut this.work,
                 register.as_mut(),
@@ -153,7 +153,7 @@ impl Hierarchy<'_> {
         }
         self.timers.reflux += start.elapsed();
         if has_finer {
-            self.levels[l].has_old = true;
+            self.levels[l].finer_stepping_inside = true;
             self.levels[l].t_old = t;
             let start = std::time::Instant::now();
             self.fill_ghosts(l, t_end);
@@ -195,7 +195,7 @@ impl Hierarchy<'_> {
                 &self.comm,
                 dx,
             );
-            lev.has_old = false;
+            lev.finer_stepping_inside = false;
             self.average_down(l + 1);
             self.timers.reflux += start.elapsed();
         }
