@@ -203,7 +203,7 @@ pub fn advance_level(
                     ));
                 }
                 let (_, rhs, fluxes, sum) = w.as_mut().expect("allocated above");
-                physics.rhs(patch, &pg, rhs, fluxes);
+                physics.rhs(patch, &pg, stage_time, rhs, fluxes);
                 for (acc, f) in sum.axes.iter_mut().zip(&fluxes.axes) {
                     if stage == 0 {
                         Zip::from(acc).and(f).for_each(|a, &v| *a = flux_weight * v);
@@ -216,7 +216,13 @@ pub fn advance_level(
                     .and(&*rhs)
                     .for_each(|u, &a, &l| *u = w_old * a + w_new * (*u + dt * l));
                 physics.correct_state(patch, &pg, w_new * dt);
-                let result = if last { physics.check_state(patch) } else { Ok(()) };
+                let result = if last {
+                    physics
+                        .split_step(patch, &pg, time, dt)
+                        .and_then(|()| physics.check_state(patch))
+                } else {
+                    Ok(())
+                };
                 let computed = computing.elapsed();
                 // While the patch is in cache: the next stage's exchange values, or after
                 // the last stage the step's fluxes for the register.

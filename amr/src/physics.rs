@@ -94,11 +94,13 @@ pub trait PhysicsModule: Send + Sync {
     fn ghost_width(&self) -> i64;
 
     /// The time derivative of the state on the valid cells of `state`, whose ghost cells
-    /// are filled. `rhs` has the shape of the valid box; the face fluxes used go into
+    /// are filled, at time `t` (the time of the RK stage's input state, so that a
+    /// time-dependent source is integrated to the scheme's order). `rhs` has the shape of
+    /// the valid box; the face fluxes used go into
     /// `fluxes`, one slot per component, then the further face values of
     /// [`PhysicsModule::face_slots`] (the framework refluxes at coarse-fine faces with
     /// them, as each component's [`crate::component::Reflux`] says).
-    fn rhs(&self, state: &Patch, geom: &PatchGeometry, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes);
+    fn rhs(&self, state: &Patch, geom: &PatchGeometry, t: f64, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes);
 
     /// Values per face that `rhs` writes: one flux per component, plus face values
     /// refluxing reads (the face velocity of [`crate::component::Reflux::Advected`]).
@@ -129,6 +131,19 @@ pub trait PhysicsModule: Send + Sync {
     /// spatial operator. The default does nothing.
     fn correct_state(&self, state: &mut Patch, geom: &PatchGeometry, dt: f64) {
         let _ = (state, geom, dt);
+    }
+
+    /// A source integrated on its own once per step of the level, after the RK stages
+    /// (Lie splitting): the state at `t + dt` from the hyperbolic step in, the state
+    /// with the source over `[t, t + dt]` applied out. For stiff, pointwise sources
+    /// (chemistry) that an explicit stage cannot take, and which `correct_state`, called
+    /// after every stage (stage weights summing to 23/12 dt), would over-integrate. A
+    /// cell it cannot advance is reported as a [`BadCell`]: the step fails like one
+    /// with an unphysical state (the level is restored, the run stops with the cell
+    /// named). The default does nothing.
+    fn split_step(&self, state: &mut Patch, geom: &PatchGeometry, t: f64, dt: f64) -> Result<(), BadCell> {
+        let _ = (state, geom, t, dt);
+        Ok(())
     }
 
     /// Refinement criteria the module supplies by name, for decks to use.

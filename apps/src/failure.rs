@@ -113,11 +113,19 @@ impl PhysicsModule for PanicInjector<'_> {
         self.inner.ghost_width()
     }
 
-    fn rhs(&self, state: &Patch, geom: &PatchGeometry, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
+    fn rhs(&self, state: &Patch, geom: &PatchGeometry, t: f64, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
         if self.armed.load(Ordering::SeqCst) && self.calls.fetch_add(1, Ordering::SeqCst) + 1 == self.at_call {
             panic!("injected failure ({PANIC_AT_STEP}={}:{})", self.at_step, self.at_call);
         }
-        self.inner.rhs(state, geom, rhs, fluxes);
+        self.inner.rhs(state, geom, t, rhs, fluxes);
+    }
+
+    fn face_slots(&self) -> usize {
+        self.inner.face_slots()
+    }
+
+    fn split_step(&self, state: &mut Patch, geom: &PatchGeometry, t: f64, dt: f64) -> Result<(), BadCell> {
+        self.inner.split_step(state, geom, t, dt)
     }
 
     fn max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64 {

@@ -246,8 +246,17 @@ impl<'a> Hierarchy<'a> {
         &self.comps
     }
 
+    /// Ghost cells every patch stores: the module's stencil width, and at least what a
+    /// finer level's coarse-fine fill reads of this level beyond a periodic face. There
+    /// the coarse cells come from the coarse patches' ghost cells (the periodic images
+    /// of the other side), and a fine ghost cell `g` cells out needs coarse cells
+    /// `ceil(g / ratio) + 1` out (one more for the slopes): 2 for a one-cell stencil.
+    /// Stencils of 2 or more cells already reach that far.
     fn ghost(&self, l: usize) -> [i64; 3] {
-        self.geoms[l].ghost_vect(self.physics.ghost_width())
+        let stencil = self.physics.ghost_width();
+        let smallest_ratio = self.params.ref_ratios.iter().copied().min().unwrap_or(2);
+        let interpolation_reach = (stencil + smallest_ratio - 1) / smallest_ratio + 1;
+        self.geoms[l].ghost_vect(stencil.max(interpolation_reach))
     }
 
     /// A zeroed level on `boxes`, distributed over the ranks in Morton order weighted

@@ -282,7 +282,7 @@ impl PhysicsModule for Euler {
         sweep::GHOST as i64
     }
 
-    fn rhs(&self, state: &Patch, geom: &PatchGeometry, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
+    fn rhs(&self, state: &Patch, geom: &PatchGeometry, _t: f64, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
         match (self.dim, self.multi_material) {
             (1, false) => self.rhs_impl::<0, false>(state, geom, rhs, fluxes),
             (1, true) => self.rhs_impl::<0, true>(state, geom, rhs, fluxes),

@@ -206,7 +206,7 @@ impl PhysicsModule for Solid {
         sweep::GHOST as i64
     }
 
-    fn rhs(&self, state: &Patch, geom: &PatchGeometry, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
+    fn rhs(&self, state: &Patch, geom: &PatchGeometry, _t: f64, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
         match self.layout.dim {
             1 => operator::rhs::<0>(self, state, geom, rhs, fluxes),
             2 => operator::rhs::<1>(self, state, geom, rhs, fluxes),

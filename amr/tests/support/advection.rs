@@ -1,0 +1,155 @@
+//! A minimal physics module, and the template to copy when writing one: a passive level
+//! set `phi` advected at a constant velocity, a `clock` that integrates a
+//! time-dependent source, and a `decay` that a split source step integrates. It
+//! exercises the hooks the framework calls (see ARCHITECTURE.md, "Writing a module")
+//! with exact answers:
+//!
+//! - `rhs` (first-order upwind fluxes, which the framework refluxes at coarse-fine
+//!   faces): the integral of `phi` stays constant to round-off on any hierarchy;
+//! - `rhs` at the stage time `t`: `d clock/dt = cos(omega t)` gives `sin(omega t) /
+//!   omega` to the third-order error of SSP-RK3 only if every stage sees its own time;
+//! - `split_step`, once per step of a level, over its dt: `decay` is multiplied by
+//!   `exp(-k dt)`, the exact solution of `d decay/dt = -k decay`, so every cell holds
+//!   `exp(-k t)` to round-off; a step that would end after `fail_after` cannot be
+//!   taken (a `BadCell`, as stiff chemistry reports a cell it cannot advance).
+//!
+//! The framework knows nothing of these equations beyond the component list.
+
+use amr::component::ComponentInfo;
+use amr::patch::Patch;
+use amr::physics::{BadCell, FaceFluxes, PatchGeometry, PhysicsModule};
+use amr::IndexBox;
+use ndarray::{Array4, Axis};
+
+/// Component indices.
+pub const PHI: usize = 0;
+pub const CLOCK: usize = 1;
+pub const DECAY: usize = 2;
+const GHOST: i64 = 1;
+
+pub struct Advection {
+    pub dim: usize,
+    /// The advection velocity of `phi`.
+    pub velocity: [f64; 3],
+    /// Angular frequency of the clock's source `cos(omega t)`.
+    pub omega: f64,
+    /// Rate `k` of the split step's decay.
+    pub decay_rate: f64,
+    /// The split step refuses a step that ends after this time.
+    pub fail_after: f64,
+    components: Vec<ComponentInfo>,
+}
+
+impl Advection {
+    pub fn new(dim: usize, velocity: [f64; 3], omega: f64, decay_rate: f64) -> Self {
+        Advection {
+            dim,
+            velocity,
+            omega,
+            decay_rate,
+            fail_after: f64::INFINITY,
+            components: vec![
+                // Advected by a divergence-free velocity: a conservation law, refluxed.
+                ComponentInfo::conserved_scalar("phi"),
+                // No fluxes: nothing to reflux.
+                ComponentInfo::pointwise_scalar("clock"),
+                ComponentInfo::pointwise_scalar("decay"),
+            ],
+        }
+    }
+}
+
+impl PhysicsModule for Advection {
+    fn components(&self) -> &[ComponentInfo] {
+        &self.components
+    }
+
+    /// First-order upwind reads one neighbour.
+    fn ghost_width(&self) -> i64 {
+        GHOST
+    }
+
+    fn rhs(&self, state: &Patch, geom: &PatchGeometry, t: f64, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
+        rhs.fill(0.0);
+        rhs.index_axis_mut(Axis(0), CLOCK).fill((self.omega * t).cos());
+        let lo = state.valid.lo;
+        for d in 0..self.dim {
+            let a = self.velocity[d];
+            let flux = &mut fluxes.axes[d];
+            flux.fill(0.0);
+            // Face [c, k, j, i] of axis d is the low face of cell lo + (i, j, k).
+            let (_, nz, ny, nx) = flux.dim();
+            for k in 0..nz {
+                for j in 0..ny {
+                    for i in 0..nx {
+                        let cell = [lo[0] + i as i64, lo[1] + j as i64, lo[2] + k as i64];
+                        let mut upwind = cell;
+                        if a >= 0.0 {
+                            upwind[d] -= 1;
+                        }
+                        flux[[PHI, k, j, i]] = a * state.get(PHI, upwind);
+                    }
+                }
+            }
+            // The flux through the cell's high face is one face further along d.
+            let mut next = [0; 3];
+            next[2 - d] = 1;
+            let inv_dx = 1.0 / geom.dx[d];
+            let mut phi_rhs = rhs.index_axis_mut(Axis(0), PHI);
+            for ((k, j, i), r) in phi_rhs.indexed_iter_mut() {
+                let high = flux[[PHI, k + next[0], j + next[1], i + next[2]]];
+                *r -= (high - flux[[PHI, k, j, i]]) * inv_dx;
+            }
+        }
+    }
+
+    fn max_dt(&self, _state: &Patch, geom: &PatchGeometry) -> f64 {
+        let rate: f64 = (0..self.dim).map(|d| self.velocity[d].abs() / geom.dx[d]).sum();
+        1.0 / rate
+    }
+
+    fn split_step(&self, state: &mut Patch, _geom: &PatchGeometry, t: f64, dt: f64) -> Result<(), BadCell> {
+        if t + dt > self.fail_after {
+            let first = state.valid.lo;
+            return Err(BadCell::new(
+                first,
+                "decay",
+                state.get(DECAY, first),
+                "past the time the source accepts",
+            ));
+        }
+        let factor = (-self.decay_rate * dt).exp();
+        let mut valid = state.valid_view_mut();
+        valid.index_axis_mut(Axis(0), DECAY).mapv_inplace(|v| v * factor);
+        Ok(())
+    }
+
+    fn check_state(&self, state: &Patch) -> Result<(), BadCell> {
+        for p in state.valid.cells() {
+            for (c, info) in self.components.iter().enumerate() {
+                let v = state.get(c, p);
+                if !v.is_finite() {
+                    return Err(BadCell::new(p, &info.name, v, "not finite"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn plot_fields(&self) -> Vec<String> {
+        self.components.iter().map(|c| c.name.clone()).collect()
+    }
+
+    fn derive_plot_fields(&self, state: &Patch, region: &IndexBox, out: &mut Array4<f64>) {
+        for p in region.cells() {
+            let (i, j, k) = (
+                (p[0] - region.lo[0]) as usize,
+                (p[1] - region.lo[1]) as usize,
+                (p[2] - region.lo[2]) as usize,
+            );
+            for c in 0..self.components.len() {
+                out[[c, k, j, i]] = state.get(c, p);
+            }
+        }
+    }
+}

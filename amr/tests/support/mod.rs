@@ -1,0 +1,3 @@
+//! Test support: a minimal physics module ([`advection`]) and a driver for it.
+
+pub mod advection;
