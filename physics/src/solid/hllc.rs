@@ -35,7 +35,7 @@
 //! and the solid's side meets a traction-free interface. In uniaxial strain this is the
 //! gas HLLC in `P`, exact for an isolated contact.
 
-use super::layout::{line_slots, stress_slots, EEL, ENERGY, EPL, EPS, NSLOT, P, RHO, SNN, SNT1, UN, UT1};
+use super::layout::{line_slots, stress_slots, EEL, ENERGY, EPL, NSLOT, P, PLASTIC_STRAIN, RHO, SNN, SNT1, UN, UT1};
 
 /// A reconstructed face state: rotated primitive slots (pressure in `P`), the specific
 /// internal energy that goes with them, the longitudinal sound speed and the shear
@@ -98,7 +98,7 @@ pub fn hllc<const NT: usize>(l: &FaceState, r: &FaceState) -> ([f64; NSLOT], [f6
     for &(slot, _) in stress_slots(NT) {
         star[slot] = rho_k * w[slot];
     }
-    for slot in [EPS, EPL, EEL] {
+    for slot in [PLASTIC_STRAIN, EPL, EEL] {
         star[slot] = rho_k * w[slot];
     }
     for c in line_slots::<NT>().iter().copied() {
@@ -156,7 +156,7 @@ pub fn conserved<const NT: usize>(s: &FaceState) -> [f64; NSLOT] {
     for &(slot, _) in stress_slots(NT) {
         u[slot] = rho * w[slot];
     }
-    for slot in [EPS, EPL, EEL] {
+    for slot in [PLASTIC_STRAIN, EPL, EEL] {
         u[slot] = rho * w[slot];
     }
     u
@@ -198,7 +198,7 @@ mod tests {
         w[SNN] = snn;
         w[ST1] = -0.5 * snn;
         w[SNT1] = snt;
-        w[EPS] = 0.01;
+        w[PLASTIC_STRAIN] = 0.01;
         FaceState {
             w,
             e: 2.0e3 + p / (2.0 * rho),
@@ -223,7 +223,7 @@ mod tests {
             (ENERGY, (energy + p - snn) * un - snt * ut),
             (SNN, rho * snn * un),
             (SNT1, rho * snt * un),
-            (EPS, rho * 0.01 * un),
+            (PLASTIC_STRAIN, rho * 0.01 * un),
         ];
         for (c, value) in want {
             assert!(
@@ -246,7 +246,7 @@ mod tests {
         assert_eq!(v[0], 0.0);
         assert!((f[UN] - 2.6e8).abs() < 1e-6, "{}", f[UN]);
         // Round-off of rho (E / rho) only: the energy flux scale is p c_L = 1e12.
-        for (c, scale) in [(RHO, 1e-9), (ENERGY, 1e-3), (SNN, 1e-3), (EPS, 1e-12)] {
+        for (c, scale) in [(RHO, 1e-9), (ENERGY, 1e-3), (SNN, 1e-3), (PLASTIC_STRAIN, 1e-12)] {
             assert!(f[c].abs() < scale, "slot {c}: {}", f[c]);
         }
     }

@@ -91,7 +91,7 @@ pub const SNT1: usize = 8;
 pub const SNT2: usize = 9;
 pub const ST12: usize = 10;
 /// Equivalent plastic strain, plastic and elastic athermal energies (specific).
-pub const EPS: usize = 11;
+pub const PLASTIC_STRAIN: usize = 11;
 pub const EPL: usize = 12;
 pub const EEL: usize = 13;
 
@@ -99,14 +99,14 @@ pub const EEL: usize = 13;
 #[inline(always)]
 pub fn line_slots<const NT: usize>() -> &'static [usize] {
     match NT {
-        0 => &[RHO, UN, P, SNN, EPS, EPL, EEL],
-        1 => &[RHO, UN, P, SNN, EPS, EPL, EEL, UT1, ST1, SNT1],
+        0 => &[RHO, UN, P, SNN, PLASTIC_STRAIN, EPL, EEL],
+        1 => &[RHO, UN, P, SNN, PLASTIC_STRAIN, EPL, EEL, UT1, ST1, SNT1],
         _ => &[
             RHO,
             UN,
             P,
             SNN,
-            EPS,
+            PLASTIC_STRAIN,
             EPL,
             EEL,
             UT1,

@@ -2,7 +2,7 @@
 //! rotated frame, reconstruct, solve Riemann problems, difference the fluxes), the
 //! velocity gradients from the face velocities, then the stress sources.
 
-use super::layout::{line_slots, stress_slots, EEL, ENERGY, EPL, EPS, NSLOT, P, RHO, UN, UT1};
+use super::layout::{line_slots, stress_slots, EEL, ENERGY, EPL, NSLOT, P, PLASTIC_STRAIN, RHO, UN, UT1};
 use super::sources::{add_sources, VelocityGradients};
 use super::sweep::{Line, GHOST};
 use super::Solid;
@@ -52,7 +52,7 @@ pub fn rhs<const NT: usize>(
                 .stress_component(perm[a], perm[b])
                 .expect("every rotated stress slot is stored");
         }
-        slot_comp[EPS] = layout.plastic_strain;
+        slot_comp[PLASTIC_STRAIN] = layout.plastic_strain;
         slot_comp[EPL] = layout.plastic_energy;
         slot_comp[EEL] = layout.elastic_energy;
         let slots = line_slots::<NT>();

@@ -19,7 +19,7 @@
 //! positive density or squared longitudinal sound speed falls back to first order.
 
 use super::hllc::{hllc, FaceState};
-use super::layout::{line_slots, EEL, EPL, EPS, NSLOT, P, RHO, SNN, SNT1, ST1, ST12, UN, UT1};
+use super::layout::{line_slots, EEL, EPL, NSLOT, P, PLASTIC_STRAIN, RHO, SNN, SNT1, ST1, ST12, UN, UT1};
 use super::Solid;
 use crate::euler::weno::{reconstruct_plain, weno_left, weno_right};
 
@@ -158,9 +158,9 @@ impl Line {
             self.reconstruct_transverse(t, nf);
         }
         let plain: &[usize] = if NT == 2 {
-            &[EPS, EPL, EEL, ST12]
+            &[PLASTIC_STRAIN, EPL, EEL, ST12]
         } else {
-            &[EPS, EPL, EEL]
+            &[PLASTIC_STRAIN, EPL, EEL]
         };
         for &s in plain {
             reconstruct_plain(&self.cells[s], &mut self.left[s], &mut self.right[s], nf);
@@ -277,7 +277,7 @@ mod tests {
             (SNT1, 1e7, 5e5),
             (SNT2, 4e6, -1e5),
             (ST12, -2e7, 2e5),
-            (EPS, 0.01, 0.001),
+            (PLASTIC_STRAIN, 0.01, 0.001),
             (EEL, 50.0, 2.0),
         ];
         for i in 0..ncells + 2 * GHOST {
