@@ -533,7 +533,7 @@ pub fn parse_deck(text: &str, path: &Path, overrides: &[String]) -> Result<(Deck
         reason,
     };
     resolve_material(&mut deck).map_err(|reason| invalid("physics.material".into(), reason))?;
-    crate::validate::validate(&deck).map_err(|(field, reason)| invalid(field, reason))?;
+    crate::validate::validate(&deck).map_err(|r| invalid(r.field, r.reason))?;
     let resolved = ron_options()
         .to_string_pretty(&deck, ron::ser::PrettyConfig::default())
         .expect("a parsed deck serialises");

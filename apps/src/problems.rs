@@ -135,18 +135,26 @@ fn boundary(deck: &Deck, physics: &Physics, bc: &BoundaryDeck) -> BoundaryCondit
         BoundaryDeck::Periodic => BoundaryCondition::Periodic,
         BoundaryDeck::Inflow(points) => match physics {
             Physics::Euler(euler) => {
-                let points: Vec<(f64, Primitive, StiffenedGas, Vec<f64>)> = points
+                let points: Vec<GasInflowPoint> = points
                     .iter()
-                    .map(|p: &TimedState| {
-                        let m = gas(deck, &p.state.material);
-                        (p.time, primitive(&p.state), m, conserved(deck, physics, &p.state))
+                    .map(|p: &TimedState| GasInflowPoint {
+                        time: p.time,
+                        state: primitive(&p.state),
+                        gas: gas(deck, &p.state.material),
+                        conserved: conserved(deck, physics, &p.state),
                     })
                     .collect();
                 let euler = euler.clone();
                 BoundaryCondition::Prescribed(Arc::new(move |t, _x| inflow_at(&euler, &points, t)))
             }
             Physics::Solid(solid) => {
-                let points: Vec<(f64, Primitive)> = points.iter().map(|p| (p.time, primitive(&p.state))).collect();
+                let points: Vec<InflowPoint> = points
+                    .iter()
+                    .map(|p| InflowPoint {
+                        time: p.time,
+                        state: primitive(&p.state),
+                    })
+                    .collect();
                 let solid = solid.clone();
                 BoundaryCondition::Prescribed(Arc::new(move |t, _x| {
                     let w = interpolate_primitive(&points, t);
@@ -157,17 +165,33 @@ fn boundary(deck: &Deck, physics: &Physics, bc: &BoundaryDeck) -> BoundaryCondit
     }
 }
 
+/// A solid's inflow state at one time of the list.
+#[derive(Clone, Copy)]
+struct InflowPoint {
+    time: f64,
+    state: Primitive,
+}
+
+/// A gas inflow state at one time of the list: its primitive variables, its material
+/// and its conserved state (used as it is before the first time and after the last).
+struct GasInflowPoint {
+    time: f64,
+    state: Primitive,
+    gas: StiffenedGas,
+    conserved: Vec<f64>,
+}
+
 /// Density, velocity and pressure at time `t`, linear between the listed times and
 /// constant outside them (a solid's inflow: one material, no mixture to interpolate).
-fn interpolate_primitive(points: &[(f64, Primitive)], t: f64) -> Primitive {
-    let n = points.partition_point(|p| p.0 <= t);
+fn interpolate_primitive(points: &[InflowPoint], t: f64) -> Primitive {
+    let n = points.partition_point(|p| p.time <= t);
     if n == 0 {
-        return points[0].1;
+        return points[0].state;
     }
     if n == points.len() {
-        return points[n - 1].1;
+        return points[n - 1].state;
     }
-    let ((ta, a), (tb, b)) = (points[n - 1], points[n]);
+    let (InflowPoint { time: ta, state: a }, InflowPoint { time: tb, state: b }) = (points[n - 1], points[n]);
     let s = (t - ta) / (tb - ta);
     let mix = |x: f64, y: f64| x + s * (y - x);
     Primitive {
@@ -179,34 +203,34 @@ fn interpolate_primitive(points: &[(f64, Primitive)], t: f64) -> Primitive {
 
 /// The inflow state at time `t`: primitive variables (and material parameters, through
 /// the conserved mixture components) interpolated linearly between the listed times.
-fn inflow_at(physics: &Euler, points: &[(f64, Primitive, StiffenedGas, Vec<f64>)], t: f64) -> Vec<f64> {
+fn inflow_at(physics: &Euler, points: &[GasInflowPoint], t: f64) -> Vec<f64> {
     let first = &points[0];
     let last = &points[points.len() - 1];
-    if t <= first.0 {
-        return first.3.clone();
+    if t <= first.time {
+        return first.conserved.clone();
     }
-    if t >= last.0 {
-        return last.3.clone();
+    if t >= last.time {
+        return last.conserved.clone();
     }
     let n = points
         .iter()
-        .position(|p| p.0 > t)
+        .position(|p| p.time > t)
         .expect("t lies before the last point");
     let (a, b) = (&points[n - 1], &points[n]);
-    let s = (t - a.0) / (b.0 - a.0);
+    let s = (t - a.time) / (b.time - a.time);
     let mix = |x: f64, y: f64| x + s * (y - x);
     let mut velocity = [0.0; 3];
     for (d, v) in velocity.iter_mut().enumerate() {
-        *v = mix(a.1.velocity[d], b.1.velocity[d]);
+        *v = mix(a.state.velocity[d], b.state.velocity[d]);
     }
     let w = Primitive {
-        rho: mix(a.1.rho, b.1.rho),
+        rho: mix(a.state.rho, b.state.rho),
         velocity,
-        p: mix(a.1.p, b.1.p),
+        p: mix(a.state.p, b.state.p),
     };
     let gas = StiffenedGas {
-        gamma: 1.0 + 1.0 / mix(a.2.alpha(), b.2.alpha()),
-        p_inf: mix(a.2.p_inf, b.2.p_inf),
+        gamma: 1.0 + 1.0 / mix(a.gas.alpha(), b.gas.alpha()),
+        p_inf: mix(a.gas.p_inf, b.gas.p_inf),
     };
     physics.conserved(&w, &gas)
 }

@@ -5,6 +5,7 @@ use crate::failure::{exit_code, panic_message, PanicInjector};
 use crate::problems::{initialize, setup, Physics, Setup};
 use crate::progress::Progress;
 use crate::summary::{CellUpdates, RankSummary, RunSummary, WallSeconds};
+use crate::validate::Refusal;
 use amr::cluster::RegridParams;
 use amr::comm::Comm;
 use amr::hierarchy::{Hierarchy, HierarchyError, RefinementParams};
@@ -123,7 +124,7 @@ impl RunOutcome {
 pub fn run_file(path: &Path, options: &RunOptions) -> Result<RunOutcome, RunError> {
     let (deck, resolved) = load_deck(path, &options.overrides).map_err(Box::new)?;
     let physics = setup(&deck).physics;
-    check_criteria(&deck, physics.module()).map_err(|(field, reason)| {
+    check_criteria(&deck, physics.module()).map_err(|Refusal { field, reason }| {
         RunError::Deck(Box::new(DeckError::Invalid {
             path: path.to_path_buf(),
             line: None,
@@ -143,15 +144,13 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 
 /// Checks that every criterion reads fields and physics criteria the module has; a
 /// refusal names the criterion's field path and says why.
-fn check_criteria(deck: &Deck, physics: &dyn PhysicsModule) -> Result<(), (String, String)> {
+fn check_criteria(deck: &Deck, physics: &dyn PhysicsModule) -> Result<(), Refusal> {
     let fields = physics.plot_fields();
     let known = physics.criteria();
     for (index, c) in deck.amr.criteria.iter().enumerate() {
-        let error = |reason: String| {
-            (
-                format!("amr.criteria.{index}.criterion"),
-                format!("(`{}`): {reason}", c.name),
-            )
+        let error = |reason: String| Refusal {
+            field: format!("amr.criteria.{index}.criterion"),
+            reason: format!("(`{}`): {reason}", c.name),
         };
         if let Some(f) = c
             .criterion

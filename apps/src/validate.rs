@@ -7,10 +7,18 @@
 use crate::deck::{BoundaryDeck, Deck, InitialDeck, MaterialDeck, PhysicsDeck, ShapeDeck, StateDeck};
 use physics::materials::eos::Eos;
 
-type Refusal = (String, String);
+/// Why a deck is refused: the dotted path of the field and the reason.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Refusal {
+    pub field: String,
+    pub reason: String,
+}
 
 fn refuse<T>(field: impl Into<String>, reason: impl Into<String>) -> Result<T, Refusal> {
-    Err((field.into(), reason.into()))
+    Err(Refusal {
+        field: field.into(),
+        reason: reason.into(),
+    })
 }
 
 /// Checks everything the run relies on; the first problem found is returned.
@@ -113,9 +121,10 @@ fn validate_physics(physics: &PhysicsDeck) -> Result<(), Refusal> {
             Ok(())
         }
         PhysicsDeck::Solid { material } => match material {
-            MaterialDeck::Inline(m) => m
-                .validate()
-                .map_err(|e| (format!("physics.material.{}", e.field), e.reason)),
+            MaterialDeck::Inline(m) => m.validate().map_err(|e| Refusal {
+                field: format!("physics.material.{}", e.field),
+                reason: e.reason,
+            }),
             MaterialDeck::File(name) => refuse("physics.material", format!("`{name}` has not been loaded")),
         },
     }
@@ -355,8 +364,10 @@ fn validate_initial(deck: &Deck, dim: usize) -> Result<(), Refusal> {
                 initial: (**initial).clone(),
                 ..deck.clone()
             };
-            validate_initial(&inner, dim)
-                .map_err(|(field, why)| (field.replacen("initial", "initial.initial", 1), why))?;
+            validate_initial(&inner, dim).map_err(|r| Refusal {
+                field: r.field.replacen("initial", "initial.initial", 1),
+                ..r
+            })?;
         }
     }
     Ok(())
