@@ -226,10 +226,10 @@ impl Default for ClusterParams {
     }
 }
 
-/// Regridding parameters. The defaults are AMReX's: `grid_eff` 0.7, `n_error_buf` 1,
-/// `blocking_factor` 8, `n_proper` 1; AMReX's `max_grid_size` default depends on the
-/// dimension (32 in 3-D, 128 in 1- and 2-D), here it is 32 for all, which keeps patches
-/// small enough to spread over threads in 2-D too.
+/// Regridding parameters. The defaults are the deck's (`amr.*` in `apps/src/deck`):
+/// `grid_eff` 0.7, `n_error_buf` 1, `blocking_factor` 8 and `n_proper` 1, as in AMReX,
+/// and `max_grid_size` 64 in every dimension (AMReX's has varied with its version and
+/// the dimension, 32 to 128).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegridParams {
     /// Smallest accepted fraction of tagged blocks in a cluster.
@@ -253,7 +253,7 @@ impl Default for RegridParams {
             grid_eff: 0.7,
             n_error_buf: 1,
             blocking_factor: 8,
-            max_grid_size: 32,
+            max_grid_size: 64,
             n_proper: 1,
         }
     }
