@@ -53,7 +53,8 @@ pub struct RefinementParams {
     pub max_level: usize,
     /// `ref_ratios[l]` between level l and l + 1 (2 or 4).
     pub ref_ratios: Vec<i64>,
-    /// Regrid every this many steps of level 0.
+    /// Regrid the levels above each level every this many steps of that level (with
+    /// subcycling; without it, only level 0's steps count).
     pub regrid_int: u64,
     pub regrid: RegridParams,
     /// Largest patch side on level 0.
