@@ -16,16 +16,18 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Deck {
-    /// A short description, copied into the outputs.
+    /// A short description, copied into the outputs (default: empty).
     #[serde(default)]
     pub title: String,
     pub geometry: GeometryDeck,
     pub boundaries: BoundariesDeck,
+    /// Patch layout and refinement (default: every field's default, one level).
     #[serde(default)]
     pub amr: AmrDeck,
     pub time: TimeDeck,
     pub physics: PhysicsDeck,
     pub initial: InitialDeck,
+    /// Where and how often output is written (default: every field's default).
     #[serde(default)]
     pub output: OutputDeck,
 }
@@ -75,45 +77,55 @@ pub struct TimedState {
     pub state: StateDeck,
 }
 
-/// Patch layout and refinement (AMReX's `amr.*` parameters and defaults).
+/// Patch layout and refinement, by AMReX's `amr.*` names. `blocking_factor`,
+/// `ref_ratio`, `n_error_buf`, `grid_eff` and `n_proper` default to AMReX's values;
+/// `regrid_int` does not (AMReX regrids only when asked), and AMReX's `max_grid_size`
+/// has varied with its version and the dimension (32 to 128).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AmrDeck {
-    /// Largest patch extent along any axis, in cells of the patch's level.
+    /// Largest patch extent along any axis, in cells of the patch's level (default: 64).
     #[serde(default = "default_max_grid_size")]
     pub max_grid_size: i64,
-    /// Patch corners and sizes are multiples of this many cells where possible.
+    /// Patch corners and sizes are multiples of this many cells where possible
+    /// (default: 8).
     #[serde(default = "default_blocking_factor")]
     pub blocking_factor: i64,
-    /// Finest level allowed; 0 runs on one level.
+    /// Finest level allowed; 0 runs on one level (default: 0).
     #[serde(default)]
     pub max_level: usize,
-    /// Refinement ratio (2 or 4) from each level to the next; the last entry repeats.
+    /// Refinement ratio (2 or 4) from each level to the next; the last entry repeats
+    /// (default: `[2]`).
     #[serde(default = "default_ref_ratio")]
     pub ref_ratio: Vec<i64>,
-    /// Regrid every this many level-0 steps.
+    /// Regrid the levels above each level every this many steps of that level
+    /// (default: 2); without subcycling only level 0's steps count.
     #[serde(default = "default_regrid_int")]
     pub regrid_int: u64,
-    /// Cells of buffer around every tagged cell.
+    /// Cells of buffer around every tagged cell (default: 1).
     #[serde(default = "default_n_error_buf")]
     pub n_error_buf: i64,
-    /// Smallest fraction of tagged cells in a new patch (Berger-Rigoutsos).
+    /// Smallest fraction of tagged cells in a new patch (Berger-Rigoutsos; default:
+    /// 0.7).
     #[serde(default = "default_grid_eff")]
     pub grid_eff: f64,
-    /// Coarse cells between a fine level's edge and the coarser level's edge.
+    /// Coarse cells between a fine level's edge and the coarser level's edge
+    /// (default: 1).
     #[serde(default = "default_n_proper")]
     pub n_proper: i64,
-    /// Berger-Oliger subcycling in time; `false` takes one dt for all levels.
+    /// Berger-Oliger subcycling in time; `false` takes one dt for all levels
+    /// (default: `true`).
     #[serde(default = "default_true")]
     pub subcycling: bool,
-    /// Refinement criteria: any tags a cell of level l for level l + 1.
+    /// Refinement criteria: any tags a cell of level l for level l + 1 (default: none).
     #[serde(default)]
     pub criteria: Vec<NamedCriterion>,
-    /// Write each criterion's tags into plotfiles as fields `tag_<name>`.
+    /// Write each criterion's tags into plotfiles as fields `tag_<name>` (default:
+    /// `false`).
     #[serde(default)]
     pub plot_tags: bool,
-    /// Coarse-to-fine interpolation of every component (`ConservativeLinear` or
-    /// `PiecewiseConstant`); the physics module's choice when absent.
+    /// Coarse-to-fine interpolation of every component, `ConservativeLinear` or
+    /// `PiecewiseConstant` (default: absent, the physics module's choice per component).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub interpolation: Option<Interpolation>,
 }
@@ -186,13 +198,15 @@ impl AmrDeck {
 #[serde(deny_unknown_fields)]
 pub struct TimeDeck {
     pub final_time: f64,
+    /// The step's fraction of the stable one (default: 0.5).
     #[serde(default = "default_cfl")]
     pub cfl: f64,
-    /// Stop after this many steps even if `final_time` is not reached.
+    /// Stop after this many level-0 steps even if `final_time` is not reached (default:
+    /// 1000000).
     #[serde(default = "default_max_steps")]
     pub max_steps: u64,
     /// A fixed step instead of the CFL one (convergence studies); the run checks it
-    /// against the CFL limit and refuses one that is unstable.
+    /// against the CFL limit and refuses one that is unstable (default: absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fixed_dt: Option<f64>,
 }
@@ -280,7 +294,6 @@ pub enum InitialDeck {
     /// to 2 pi once over the domain along `axis`, or, with `wave_numbers` instead, is
     /// `2 pi sum_d k_d (x_d - lo_d) / L_d` (periodic on the domain at an angle to the
     /// grid, as in `PlaneWave`, so that every sweep sees the wave); give one of the two.
-    /// `profile` picks g (default `Sine`, the original wave).
     EntropyWave {
         base: StateDeck,
         amplitude: f64,
@@ -288,6 +301,7 @@ pub enum InitialDeck {
         axis: Option<usize>,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         wave_numbers: Option<Vec<i64>>,
+        /// The shape g (default: `Sine`, the original wave).
         #[serde(default)]
         profile: WaveProfile,
     },
@@ -336,8 +350,10 @@ pub enum InitialDeck {
         initial: Box<InitialDeck>,
         amplitude: f64,
         seed: u64,
+        /// How many Fourier modes (default: 16).
         #[serde(default = "default_noise_modes")]
         modes: usize,
+        /// Largest wave number per axis (default: 8).
         #[serde(default = "default_noise_wave_number")]
         max_wave_number: i64,
     },
@@ -402,27 +418,31 @@ pub enum ShapeDeck {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputDeck {
+    /// The output directory, unless `amr run --out` names one (default: `"out"`).
     #[serde(default = "default_out_dir")]
     pub dir: PathBuf,
-    /// A plotfile every this many steps.
+    /// A plotfile every this many level-0 steps (default: absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plot_every_steps: Option<u64>,
-    /// A plotfile every this much simulated time (the run steps exactly onto it).
+    /// A plotfile every this much simulated time (the run steps exactly onto it)
+    /// (default: absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plot_every_time: Option<f64>,
-    /// Write the initial state as a plotfile.
+    /// Write the initial state as a plotfile (default: `true`).
     #[serde(default = "default_true")]
     pub plot_initial: bool,
-    /// A checkpoint (`chkNNNNN.h5`) every this many level-0 steps.
+    /// A checkpoint (`chkNNNNN.h5`) every this many level-0 steps (default: absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub checkpoint_every_steps: Option<u64>,
-    /// A checkpoint at the first step that passes each multiple of this simulated time.
+    /// A checkpoint at the first step that passes each multiple of this simulated time
+    /// (default: absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub checkpoint_every_time: Option<f64>,
-    /// A checkpoint at the first step after this much wall-clock time since the last.
+    /// A checkpoint at the first step after this much wall-clock time since the last
+    /// (default: absent).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub checkpoint_every_seconds: Option<f64>,
-    /// How many of the newest checkpoints to keep (older ones are deleted).
+    /// How many of the newest checkpoints to keep (older ones are deleted) (default: 3).
     #[serde(default = "default_checkpoint_keep")]
     pub checkpoint_keep: usize,
 }
