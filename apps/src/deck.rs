@@ -5,6 +5,7 @@
 //! path of the offending field and why its value is refused.
 
 use crate::overrides::apply_override;
+use crate::ron_text::field_line;
 use amr::tagging::NamedCriterion;
 use physics::euler::eos::StiffenedGas;
 use physics::materials::Material;
@@ -560,107 +561,6 @@ pub fn parse_deck(text: &str, path: &Path, overrides: &[String]) -> Result<(Deck
     Ok((deck, resolved))
 }
 
-/// The line of `text` where the field at dotted path `field` is written, if every
-/// segment is a struct field (not a list index or map key) that the text writes.
-fn field_line(text: &str, field: &str) -> Option<usize> {
-    let bytes = text.as_bytes();
-    let (mut lo, mut hi) = (0, bytes.len());
-    let mut found = None;
-    for segment in field.split('.') {
-        if segment.is_empty() || segment.bytes().all(|b| b.is_ascii_digit()) {
-            return None;
-        }
-        // Fields sit one bracket deep, or two in a newtype variant `Name((...))`.
-        let depth = if found.is_none() {
-            1
-        } else {
-            opening_brackets(&bytes[lo..hi])
-        };
-        let key = find_key(bytes, lo, hi, segment, depth)?;
-        found = Some(key);
-        // The field's value: from after its `:` to the `,` or bracket that ends it.
-        let colon = key + segment.len() + bytes[key + segment.len()..].iter().position(|&b| b == b':')?;
-        lo = colon + 1;
-        hi = value_end(bytes, lo, hi);
-    }
-    found.map(|o| text[..o].matches('\n').count() + 1)
-}
-
-/// Calls `f` with the offset and nesting depth of every byte of `bytes[lo..hi]`
-/// outside strings and comments (depth counts the brackets opened since `lo`).
-fn scan(bytes: &[u8], lo: usize, hi: usize, mut f: impl FnMut(usize, i32) -> bool) {
-    let (mut i, mut depth) = (lo, 0);
-    while i < hi {
-        match bytes[i] {
-            b'/' if bytes.get(i + 1) == Some(&b'/') => {
-                while i < hi && bytes[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'"' => {
-                i += 1;
-                while i < hi && bytes[i] != b'"' {
-                    i += if bytes[i] == b'\\' { 2 } else { 1 };
-                }
-                if i >= hi {
-                    return;
-                }
-            }
-            b'(' | b'[' | b'{' => depth += 1,
-            b')' | b']' | b'}' => depth -= 1,
-            _ => {}
-        }
-        if f(i, depth) {
-            return;
-        }
-        i += 1;
-    }
-}
-
-/// How many `(` open a value `Name((...))` before its first field.
-fn opening_brackets(value: &[u8]) -> i32 {
-    let rest = value
-        .iter()
-        .skip_while(|b| b.is_ascii_whitespace() || b.is_ascii_alphanumeric() || **b == b'_');
-    rest.take_while(|b| **b == b'(' || b.is_ascii_whitespace())
-        .filter(|b| **b == b'(')
-        .count() as i32
-}
-
-/// Offset of `key` written as a field (`key:`) at bracket depth `depth` of
-/// `bytes[lo..hi]`.
-fn find_key(bytes: &[u8], lo: usize, hi: usize, key: &str, depth_wanted: i32) -> Option<usize> {
-    let k = key.as_bytes();
-    let ident = |b: u8| b.is_ascii_alphanumeric() || b == b'_';
-    let mut found = None;
-    scan(bytes, lo, hi, |i, depth| {
-        let starts = depth == depth_wanted && bytes[i..].starts_with(k) && (i == 0 || !ident(bytes[i - 1]));
-        if starts {
-            let mut after = bytes[i + k.len()..].iter().skip_while(|b| b.is_ascii_whitespace());
-            if after.next() == Some(&b':') {
-                found = Some(i);
-            }
-        }
-        found.is_some()
-    });
-    found
-}
-
-/// End of the value starting at `lo`: the first `,` outside brackets, or the bracket
-/// that closes the enclosing one.
-fn value_end(bytes: &[u8], lo: usize, hi: usize) -> usize {
-    let mut end = hi;
-    scan(bytes, lo, hi, |i, depth| {
-        let stop = depth < 0 || (depth == 0 && bytes[i] == b',');
-        if stop {
-            end = i;
-        }
-        stop
-    });
-    end
-}
-
 /// Replaces a solid's material file by the material it holds (see [`MaterialDeck`]);
 /// the error names the material file, line and field.
 fn resolve_material(deck: &mut Deck) -> Result<(), String> {
@@ -709,7 +609,7 @@ impl Deck {
 
 #[cfg(test)]
 mod tests {
-    use super::{field_line, load_deck, parse_deck, DeckError, InitialDeck, WaveProfile};
+    use super::{load_deck, parse_deck, DeckError, InitialDeck, WaveProfile};
     use std::path::{Path, PathBuf};
 
     fn verification_deck(name: &str) -> PathBuf {
@@ -787,19 +687,5 @@ mod tests {
                 other => panic!("{name} with `{to}`: expected a refusal of {want}, got {other:?}"),
             }
         }
-    }
-
-    #[test]
-    fn field_lines_follow_the_nesting_and_skip_comments_and_strings() {
-        let text = "// time: (cfl: 9)\n(\n    title: \"time: cfl:\",\n    time: (final_time: 1.0,\n        cfl: 0.4),\n    physics: Solid(material: (name: \"x\", eos: MieGruneisen((\n        rho0: 1.0)))),\n)";
-        assert_eq!(field_line(text, "time"), Some(4));
-        assert_eq!(field_line(text, "time.cfl"), Some(5));
-        assert_eq!(field_line(text, "physics.material.eos.rho0"), Some(7));
-        assert_eq!(field_line(text, "physics.material.name"), Some(6));
-        // Absent fields, list indices and keys outside their parent are not found.
-        assert_eq!(field_line(text, "time.max_steps"), None);
-        assert_eq!(field_line(text, "initial.regions.0.state"), None);
-        assert_eq!(field_line(text, "physics.final_time"), None);
-        assert_eq!(field_line("(title: \"unterminated", "title.x"), None);
     }
 }

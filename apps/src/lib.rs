@@ -8,6 +8,7 @@ pub mod overrides;
 pub mod postprocess;
 pub mod problems;
 pub mod progress;
+pub mod ron_text;
 pub mod run;
 pub mod summary;
 pub mod validate;
