@@ -1,0 +1,113 @@
+//! Reading a deck: `KEY=VALUE` overrides, parsing, the material file, validation.
+
+use super::{Deck, MaterialDeck, PhysicsDeck};
+use crate::overrides::apply_override;
+use crate::ron_text::field_line;
+use std::path::{Path, PathBuf};
+
+/// Why a deck was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum DeckError {
+    #[error("{}: cannot read the deck: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    Syntax {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{}: override `{key}`: {reason}", path.display())]
+    Override { path: PathBuf, key: String, reason: String },
+    /// `line` is where the deck writes the field, when it can be told.
+    #[error("{}{}: `{field}` {reason}", path.display(), line.map_or(String::new(), |l| format!(":{l}")))]
+    Invalid {
+        path: PathBuf,
+        line: Option<usize>,
+        field: String,
+        reason: String,
+    },
+}
+
+/// Reads `path`, applies `KEY=VALUE` overrides in order, parses and validates.
+/// Returns the deck and the resolved deck text (after overrides, with defaults filled).
+pub fn load_deck(path: &Path, overrides: &[String]) -> Result<(Deck, String), DeckError> {
+    let text = std::fs::read_to_string(path).map_err(|source| DeckError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_deck(&text, path, overrides)
+}
+
+/// Like [`load_deck`] on text already in memory (`path` names it in messages).
+pub fn parse_deck(text: &str, path: &Path, overrides: &[String]) -> Result<(Deck, String), DeckError> {
+    let mut text = text.to_string();
+    parse_text(&text).map_err(|e| syntax_error(path, &e))?;
+    for item in overrides {
+        let (key, value) = item.split_once('=').ok_or_else(|| DeckError::Override {
+            path: path.to_path_buf(),
+            key: item.clone(),
+            reason: "expected KEY=VALUE".into(),
+        })?;
+        let override_error = |reason: String| DeckError::Override {
+            path: path.to_path_buf(),
+            key: key.to_string(),
+            reason,
+        };
+        let replaced = apply_override(&text, key, value).map_err(override_error)?;
+        text = match parse_text(&replaced) {
+            Ok(_) => replaced,
+            Err(first) => {
+                // A bare word for a string field: retry quoted, keep the first error.
+                let quoted = apply_override(&text, key, &format!("{value:?}")).map_err(override_error)?;
+                match parse_text(&quoted) {
+                    Ok(_) if !value.starts_with('"') => quoted,
+                    _ => return Err(override_error(first.code.to_string())),
+                }
+            }
+        };
+    }
+    let mut deck = parse_text(&text).map_err(|e| syntax_error(path, &e))?;
+    let invalid = |field: String, reason: String| DeckError::Invalid {
+        path: path.to_path_buf(),
+        line: field_line(&text, &field),
+        field,
+        reason,
+    };
+    resolve_material(&mut deck).map_err(|reason| invalid("physics.material".into(), reason))?;
+    crate::validate::validate(&deck).map_err(|r| invalid(r.field, r.reason))?;
+    let resolved = ron_options()
+        .to_string_pretty(&deck, ron::ser::PrettyConfig::default())
+        .expect("a parsed deck serialises");
+    Ok((deck, resolved))
+}
+
+/// Replaces a solid's material file by the material it holds (see [`MaterialDeck`]);
+/// the error names the material file, line and field.
+fn resolve_material(deck: &mut Deck) -> Result<(), String> {
+    if let PhysicsDeck::Solid { material } = &mut deck.physics {
+        if let MaterialDeck::File(name) = material {
+            let loaded = crate::materials_cli::find_material(name)?;
+            *material = MaterialDeck::Inline(Box::new(loaded));
+        }
+    }
+    Ok(())
+}
+
+/// Decks may write an optional value bare (`fixed_dt: 1e-3`) or as `Some(1e-3)`.
+fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+fn parse_text(text: &str) -> Result<Deck, ron::error::SpannedError> {
+    ron_options().from_str(text)
+}
+
+fn syntax_error(path: &Path, e: &ron::error::SpannedError) -> DeckError {
+    DeckError::Syntax {
+        path: path.to_path_buf(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
+    }
+}
