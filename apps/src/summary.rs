@@ -1,7 +1,10 @@
 //! `run_summary.json`: what a run did and where its time went.
 
+use amr::hierarchy::Hierarchy;
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
 
 #[derive(Clone, Debug, Serialize)]
 pub struct RunSummary {
@@ -28,6 +31,68 @@ pub struct RunSummary {
     pub plotfiles: Vec<String>,
     /// How the patches were spread over the MPI ranks (one rank without MPI).
     pub ranks: RankSummary,
+}
+
+impl RunSummary {
+    /// The summary of a run titled `title` that took `steps` level-0 steps to the state
+    /// `h` holds: the run started at `start`, its time-stepping loop took `loop_seconds`
+    /// and writing output `io_seconds`. Collective (every rank's communication time).
+    pub fn of_run(
+        title: &str,
+        h: &Hierarchy,
+        steps: u64,
+        start: Instant,
+        loop_seconds: f64,
+        io_seconds: f64,
+        plotfiles: &[PathBuf],
+    ) -> RunSummary {
+        // Levels that ever existed (a level may have been removed by the end).
+        let deepest = h.steps_per_level.iter().rposition(|&n| n > 0).unwrap_or(0);
+        let per_level: Vec<u64> = h.cell_updates_per_level[..=deepest].to_vec();
+        let total_updates: u64 = per_level.iter().sum();
+        let threads = rayon::current_num_threads();
+        let total = start.elapsed().as_secs_f64();
+        let t = &h.timers;
+        let secs = |d: Duration| d.as_secs_f64();
+        let (ph, gh, rg, rf, io) = (
+            secs(t.physics),
+            secs(t.ghost_exchange),
+            secs(t.regrid),
+            secs(t.reflux),
+            io_seconds,
+        );
+        let rate = total_updates as f64 / loop_seconds.max(1e-300);
+        RunSummary {
+            title: title.to_string(),
+            dim: h.geoms[0].dim,
+            steps,
+            steps_per_level: h.steps_per_level[..=deepest].to_vec(),
+            final_time: h.time(),
+            cells_per_level: h.levels.iter().map(|l| l.level.num_cells()).collect(),
+            patches_per_level: h.levels.iter().map(|l| l.level.patches.len()).collect(),
+            cell_updates: CellUpdates {
+                total: total_updates,
+                per_level,
+            },
+            wall_seconds: WallSeconds {
+                physics: ph,
+                ghost_exchange: gh,
+                regrid: rg,
+                reflux: rf,
+                io,
+                other: (total - ph - gh - rg - rf - io).max(0.0),
+                total,
+            },
+            amr_bookkeeping_fraction: ((total - ph - io) / total).max(0.0),
+            cell_updates_per_second: rate,
+            threads,
+            cell_updates_per_second_per_thread: rate / threads as f64,
+            regrids: h.regrids,
+            tagged_cells: h.tag_counts.clone(),
+            plotfiles: plotfiles.iter().map(|p| p.display().to_string()).collect(),
+            ranks: rank_summary(h),
+        }
+    }
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -60,4 +125,28 @@ pub struct WallSeconds {
     /// Everything else inside the run: set-up, time-step reduction, bookkeeping.
     pub other: f64,
     pub total: f64,
+}
+
+/// Cells per rank, their imbalance and every rank's communication time (collective).
+fn rank_summary(h: &Hierarchy) -> RankSummary {
+    let comm = &h.comm;
+    let mut cells_per_rank = vec![0u64; comm.size()];
+    for lev in &h.levels {
+        for (p, &owner) in lev.level.patches.iter().zip(&lev.level.owners) {
+            cells_per_rank[owner] += p.valid.num_cells();
+        }
+    }
+    let mean = cells_per_rank.iter().sum::<u64>() as f64 / comm.size() as f64;
+    let max = cells_per_rank.iter().copied().max().unwrap_or(0) as f64;
+    let communication_seconds = comm
+        .all_gather(&[comm.seconds_communicating()])
+        .iter()
+        .map(|v| v[0])
+        .collect();
+    RankSummary {
+        ranks: comm.size(),
+        cells_per_rank,
+        imbalance: if mean > 0.0 { max / mean } else { 1.0 },
+        communication_seconds,
+    }
 }
