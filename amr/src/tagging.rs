@@ -87,6 +87,21 @@ impl Criterion {
             _ => vec![],
         }
     }
+
+    /// Why the criterion cannot apply to a `dim`-dimensional problem, if it cannot: a
+    /// `Region` needs a bound per axis (checked before a run, so that a deck is refused
+    /// with its line, not stopped at the first regrid).
+    pub fn check_dimension(&self, dim: usize) -> Result<(), String> {
+        match self {
+            Criterion::Region { lo, hi } if lo.len() < dim || hi.len() < dim => Err(format!(
+                "Region needs a bound per axis ({dim}); it has {} in lo and {} in hi",
+                lo.len(),
+                hi.len()
+            )),
+            Criterion::Any(list) | Criterion::All(list) => list.iter().try_for_each(|c| c.check_dimension(dim)),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// What a criterion sees of one patch: its fields on the valid box grown by one cell

@@ -46,21 +46,29 @@ pub(crate) fn parse(text: &str) -> Result<Node, String> {
 }
 
 /// The line of `text` where the field at dotted path `field` is written, if every
-/// segment is a struct field (not a list index or map key) that the text writes.
-/// Tuples are looked through, so a newtype variant's fields are found
-/// (`eos: MieGruneisen((rho0: ...))` has `eos.rho0`).
+/// segment is a struct field or a list index (`amr.criteria.1.criterion`; not a map
+/// key) that the text writes. Tuples are looked through, so a newtype variant's fields
+/// are found (`eos: MieGruneisen((rho0: ...))` has `eos.rho0`).
 pub fn field_line(text: &str, field: &str) -> Option<usize> {
     let mut node = &parse(text).ok()?;
-    let mut key = None;
+    let mut at = None;
     for segment in field.split('.') {
-        if segment.is_empty() || segment.bytes().all(|b| b.is_ascii_digit()) {
+        if segment.is_empty() {
             return None;
         }
-        let found = struct_field(node, segment)?;
-        key = Some(found.key);
-        node = &found.value;
+        if let Ok(index) = segment.parse::<usize>() {
+            let Kind::List(items) = &node.kind else {
+                return None;
+            };
+            node = items.get(index)?;
+            at = Some(node.start);
+        } else {
+            let found = struct_field(node, segment)?;
+            at = Some(found.key);
+            node = &found.value;
+        }
     }
-    key.map(|offset| text[..offset].matches('\n').count() + 1)
+    at.map(|offset| text[..offset].matches('\n').count() + 1)
 }
 
 /// The field `name` of the struct `node` is, or of the first struct in the tuple it is.
@@ -301,10 +309,17 @@ mod tests {
         assert_eq!(field_line(text, "time.cfl"), Some(5));
         assert_eq!(field_line(text, "physics.material.eos.rho0"), Some(7));
         assert_eq!(field_line(text, "physics.material.name"), Some(6));
-        // Absent fields, list indices and keys outside their parent are not found.
+        // Absent fields, list entries and keys outside their parent are not found.
         assert_eq!(field_line(text, "time.max_steps"), None);
         assert_eq!(field_line(text, "initial.regions.0.state"), None);
         assert_eq!(field_line(text, "physics.final_time"), None);
         assert_eq!(field_line("(title: \"unterminated", "title.x"), None);
+        // List entries by index.
+        let text =
+            "(\n    amr: (criteria: [\n        (name: \"a\"),\n        (name: \"b\",\n         criterion: X)]),\n)";
+        assert_eq!(field_line(text, "amr.criteria.1"), Some(4));
+        assert_eq!(field_line(text, "amr.criteria.1.criterion"), Some(5));
+        assert_eq!(field_line(text, "amr.criteria.2"), None);
+        assert_eq!(field_line(text, "amr.criteria.x"), None);
     }
 }

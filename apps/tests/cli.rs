@@ -180,9 +180,12 @@ fn a_run_writes_plotfiles_summary_and_the_resolved_deck() {
     let rate = s["cell_updates_per_second"].as_f64().unwrap();
     assert!(rate * total >= (64 * steps) as f64, "rate {rate} over {total} s");
     let threads = s["threads"].as_f64().unwrap();
-    assert_eq!(
-        s["cell_updates_per_second_per_thread"].as_f64().unwrap(),
-        rate / threads
+    // Tolerance: serde_json's default float parsing may be one unit in the last place
+    // off the written value, so the two parsed numbers need not divide exactly.
+    let per_thread = s["cell_updates_per_second_per_thread"].as_f64().unwrap();
+    assert!(
+        (per_thread - rate / threads).abs() <= 1e-14 * per_thread,
+        "{per_thread} per thread, {rate} over {threads} threads"
     );
     // Plotfiles at t = 0, 0.025 and 0.05 (the final time, hit exactly).
     let plots: Vec<String> = s["plotfiles"]

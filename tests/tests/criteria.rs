@@ -180,3 +180,34 @@ fn per_criterion_counts_match_independent_counts() {
     // A derived field (pressure, 1 everywhere): every cell, every pass.
     assert_eq!(counts(tagged, "still"), [256 * LEVEL0_PASSES, 0]);
 }
+
+/// A `Region` with fewer bounds than the problem has axes (inside a combination) is
+/// refused before the run, with the deck's file, line and criterion named.
+#[test]
+fn a_region_without_a_bound_per_axis_is_refused_with_its_line() {
+    let text = deck(
+        "max_level: 1,",
+        r#"(name: "ok", criterion: Region(lo: [0.0, 0.0], hi: [0.5, 0.5])),
+                     (name: "short", criterion: Any([Region(lo: [0.0], hi: [0.5])]))"#,
+    );
+    let dir = verification::harness::scratch("criteria-short-region");
+    std::fs::create_dir_all(&*dir).unwrap();
+    let path = dir.join("short.ron");
+    std::fs::write(&path, &text).unwrap();
+    let options = apps::run::RunOptions {
+        out: Some(dir.join("out")),
+        quiet: true,
+        ..Default::default()
+    };
+    let err = match apps::run::run_file(&path, &options) {
+        Ok(_) => panic!("the deck was accepted"),
+        Err(e) => e.to_string(),
+    };
+    let line = text.lines().position(|l| l.contains(r#"name: "short""#)).unwrap() + 1;
+    assert!(
+        err.contains(&format!("short.ron:{line}:"))
+            && err.contains("amr.criteria.1.criterion")
+            && err.contains("Region needs a bound per axis (2); it has 1 in lo and 1 in hi"),
+        "{err}"
+    );
+}

@@ -132,9 +132,13 @@ pub fn run_file(path: &Path, options: &RunOptions) -> Result<RunOutcome, RunErro
     let (deck, resolved) = load_deck(path, &options.overrides).map_err(Box::new)?;
     let physics = setup(&deck).physics;
     check_criteria(&deck, physics.module()).map_err(|Refusal { field, reason }| {
+        // The line in the deck file, unless the criteria came from an override.
+        let line = std::fs::read_to_string(path)
+            .ok()
+            .and_then(|text| crate::ron_text::field_line(&text, &field));
         RunError::Deck(Box::new(DeckError::Invalid {
             path: path.to_path_buf(),
-            line: None,
+            line,
             field,
             reason,
         }))
@@ -167,6 +171,7 @@ fn check_criteria(deck: &Deck, physics: &dyn PhysicsModule) -> Result<(), Refusa
         {
             return Err(error(format!("no field `{f}`; the fields are {}", fields.join(", "))));
         }
+        c.criterion.check_dimension(deck.geometry.cells.len()).map_err(error)?;
         if let Some(n) = c.criterion.physics_names().into_iter().find(|n| !known.contains(n)) {
             return Err(error(format!(
                 "the physics module has no criterion `{n}`; it has {known:?}"
