@@ -344,6 +344,8 @@ fn copper_piston_along_y_matches_1d() {
         "boundaries.x=(lo: Periodic, hi: Periodic)",
         "boundaries.y=(lo: Reflecting, hi: Outflow)",
         "initial.background.velocity=[0.0, -20.0]",
+        // The deck's impact region, along y (unused on one level, but checked).
+        "amr.criteria.1.criterion=All([TimeWindow(start: 0.0, end: 10e-6), Region(lo: [0.0, 0.0], hi: [0.01, 0.05])])",
         &common[1],
     ]
     .map(String::from);
