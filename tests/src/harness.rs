@@ -119,10 +119,41 @@ pub fn worst_drift(integrals: &[Vec<f64>], momentum_scale: f64) -> Vec<f64> {
 
 /// The largest of `values`, a NaN counting as infinitely large (`f64::max` would drop
 /// it, and a run that went NaN would look perfect).
-fn worst(values: impl Iterator<Item = f64>) -> f64 {
-    values
-        .map(|d| if d.is_nan() { f64::INFINITY } else { d })
-        .fold(0.0, f64::max)
+pub fn worst(values: impl Iterator<Item = f64>) -> f64 {
+    values.map(nan_as_infinite).fold(0.0, f64::max)
+}
+
+/// A deviation, a NaN counting as infinitely large (see [`worst`]).
+pub fn nan_as_infinite(d: f64) -> f64 {
+    if d.is_nan() {
+        f64::INFINITY
+    } else {
+        d
+    }
+}
+
+/// Length-weighted mean of a composite 1-D profile (`(x_lo, x_hi, value)` per cell)
+/// over its cells inside `[a, b]`, of which there must be more than `min_cells`.
+pub fn mean_over(profile: &[(f64, f64, f64)], a: f64, b: f64, min_cells: usize) -> f64 {
+    let inside: Vec<_> = profile.iter().filter(|c| c.0 >= a && c.1 <= b).collect();
+    assert!(inside.len() > min_cells, "window [{a}, {b}] holds too few cells");
+    let length: f64 = inside.iter().map(|c| c.1 - c.0).sum();
+    inside.iter().map(|c| c.2 * (c.1 - c.0)).sum::<f64>() / length
+}
+
+/// The position in `[a, b]` where a monotone front of a composite 1-D profile first
+/// crosses `level` (linear between the cell centres on either side).
+pub fn crossing(profile: &[(f64, f64, f64)], level: f64, a: f64, b: f64) -> f64 {
+    let centres: Vec<(f64, f64)> = profile
+        .iter()
+        .map(|c| (0.5 * (c.0 + c.1), c.2))
+        .filter(|c| c.0 >= a && c.0 <= b)
+        .collect();
+    centres
+        .windows(2)
+        .find(|w| (w[0].1 - level) * (w[1].1 - level) <= 0.0)
+        .map(|w| w[0].0 + (level - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
+        .unwrap_or_else(|| panic!("no crossing of {level:e} in [{a}, {b}]"))
 }
 
 /// Component `c` of every cell of a level, ordered by cell index (x fastest, then y, z).

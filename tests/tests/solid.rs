@@ -9,7 +9,7 @@
 
 use apps::run::RunOutcome;
 use verification::elastoplastic::{PistonSolution, UniaxialState};
-use verification::harness::{component, composite_field_1d, plot_field, run};
+use verification::harness::{component, composite_field_1d, crossing, mean_over, plot_field, run};
 
 /// A composite 1-D profile: `(x_lo, x_hi, value)` per cell, in increasing x.
 type Profile = Vec<(f64, f64, f64)>;
@@ -36,29 +36,6 @@ const WILKINS: Problem = Problem {
 fn exact(out: &RunOutcome, problem: &Problem) -> PistonSolution {
     let solid = out.physics.solid().expect("a solid deck");
     PistonSolution::new(solid.material(), problem.piston)
-}
-
-/// Length-weighted mean of a composite profile over the cells inside `[a, b]`.
-fn mean_over(profile: &[(f64, f64, f64)], a: f64, b: f64) -> f64 {
-    let inside: Vec<_> = profile.iter().filter(|c| c.0 >= a && c.1 <= b).collect();
-    assert!(inside.len() > 4, "window [{a}, {b}] holds too few cells");
-    let length: f64 = inside.iter().map(|c| c.1 - c.0).sum();
-    inside.iter().map(|c| c.2 * (c.1 - c.0)).sum::<f64>() / length
-}
-
-/// The position in `[a, b]` where a monotone front of a composite profile crosses
-/// `level` (linear between the cell centres on either side).
-fn crossing(profile: &[(f64, f64, f64)], level: f64, a: f64, b: f64) -> f64 {
-    let centres: Vec<(f64, f64)> = profile
-        .iter()
-        .map(|c| (0.5 * (c.0 + c.1), c.2))
-        .filter(|c| c.0 >= a && c.0 <= b)
-        .collect();
-    centres
-        .windows(2)
-        .find(|w| (w[0].1 - level) * (w[1].1 - level) <= 0.0)
-        .map(|w| w[0].0 + (level - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
-        .unwrap_or_else(|| panic!("no crossing of {level:e} in [{a}, {b}]"))
 }
 
 /// Where a front is: the equivalent sharp front (the position that holds the same
@@ -106,7 +83,7 @@ fn compare(out: &RunOutcome, problem: &Problem, exact: &PistonSolution) -> Compa
     ] {
         for (f, profile) in &fields {
             let shift = if *f == "x_velocity" { problem.piston } else { 0.0 };
-            let measured = mean_over(profile, a, b) + shift;
+            let measured = mean_over(profile, a, b, 4) + shift;
             let want = value(state, f);
             plateaus.push((
                 format!("{wave} {f}"),
@@ -121,10 +98,10 @@ fn compare(out: &RunOutcome, problem: &Problem, exact: &PistonSolution) -> Compa
     let (mid_pre, mid_pl) = (0.5 * (pre_window.0 + pre_window.1), 0.5 * (pl_window.0 + pl_window.1));
     let ahead = (x_pre + 0.5 * (end - x_pre), end);
     let (rho_pl, rho_pre) = (
-        mean_over(density, pl_window.0, pl_window.1),
-        mean_over(density, pre_window.0, pre_window.1),
+        mean_over(density, pl_window.0, pl_window.1, 4),
+        mean_over(density, pre_window.0, pre_window.1, 4),
     );
-    let rho_ambient = mean_over(density, ahead.0, ahead.1);
+    let rho_ambient = mean_over(density, ahead.0, ahead.1, 4);
     let (s0, s1, s2) = (
         exact.ambient.sigma_xx,
         exact.precursor.behind.sigma_xx,

@@ -17,7 +17,8 @@ use physics::materials::Material;
 use std::path::Path;
 use verification::elastoplastic::PistonSolution;
 use verification::harness::{
-    composite_cells, composite_field_1d, input, plot_field, plotfile_data_files, run, run_from, worst_drift,
+    composite_cells, composite_field_1d, crossing, input, mean_over, plot_field, plotfile_data_files, run, run_from,
+    worst_drift,
 };
 
 /// The 2-D periodic aluminium deck with a moving disc, three levels (ratios 2, 2),
@@ -287,28 +288,6 @@ fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
 /// A composite 1-D profile: `(x_lo, x_hi, value)` per cell, in increasing x.
 type Profile = Vec<(f64, f64, f64)>;
 
-/// Length-weighted mean of a profile over the cells inside `[a, b]`.
-fn mean_over(profile: &[(f64, f64, f64)], a: f64, b: f64) -> f64 {
-    let inside: Vec<_> = profile.iter().filter(|c| c.0 >= a && c.1 <= b).collect();
-    assert!(inside.len() > 8, "window [{a}, {b}] holds too few cells");
-    let length: f64 = inside.iter().map(|c| c.1 - c.0).sum();
-    inside.iter().map(|c| c.2 * (c.1 - c.0)).sum::<f64>() / length
-}
-
-/// Where a profile first crosses `level` (linear between cell centres), in `[a, b]`.
-fn crossing(profile: &[(f64, f64, f64)], level: f64, a: f64, b: f64) -> f64 {
-    let centres: Vec<(f64, f64)> = profile
-        .iter()
-        .map(|c| (0.5 * (c.0 + c.1), c.2))
-        .filter(|c| c.0 >= a && c.0 <= b)
-        .collect();
-    centres
-        .windows(2)
-        .find(|w| (w[0].1 - level) * (w[1].1 - level) <= 0.0)
-        .map(|w| w[0].0 + (level - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
-        .unwrap_or_else(|| panic!("no crossing of {level:e} in [{a}, {b}]"))
-}
-
 /// Shock melting in a run. The melt threshold is computed by hand for the paper's
 /// aluminium (aluminum.ron: constant melt temperature 933.47 K): the hydrodynamic
 /// Hugoniot temperature ([`ByHand`]) reaches it at a particle velocity of 1766.0 m/s
@@ -378,9 +357,9 @@ fn shock_melting_happens_where_the_hugoniot_temperature_passes_the_melt_temperat
         let plateau: Vec<usize> = (0..temperature.len())
             .filter(|&i| temperature[i].0 >= a && temperature[i].1 <= b && !refluxed[i])
             .collect();
-        let t_plateau = mean_over(&temperature, a, b);
+        let t_plateau = mean_over(&temperature, a, b, 8);
         // The heat a solid plateau keeps as elastic athermal energy (none in a liquid).
-        let stored = mean_over(&elastic, a, b) / mean_over(&field("density"), a, b) / hand.cv;
+        let stored = mean_over(&elastic, a, b, 8) / mean_over(&field("density"), a, b, 8) / hand.cv;
         eprintln!(
             "{label}: plateau temperature {t_plateau:.2} K (Hugoniot {:.2} K, {:.2} K less the {stored:.3} K kept as \
              elastic athermal energy; melt {tm} K), {} plateau cells",
@@ -428,8 +407,8 @@ fn shock_melting_happens_where_the_hugoniot_temperature_passes_the_melt_temperat
             );
         }
         if molten {
-            let p_plateau = mean_over(&pressure, a, b);
-            let rho_plateau = mean_over(&field("density"), a, b);
+            let p_plateau = mean_over(&pressure, a, b, 8);
+            let rho_plateau = mean_over(&field("density"), a, b, 8);
             let front = crossing(&pressure, 0.5 * exact.p, b, 2.0 * x_front);
             eprintln!(
                 "{label}: plateau pressure {p_plateau:.5e} Pa (Hugoniot {:.5e}, rel. {:.1e}), density \
@@ -654,7 +633,7 @@ fn johnson_cook_hardening_sets_the_flow_stress_of_a_run() {
     // plastic front's speed to a few per cent) puts the front at x_pl.
     let x_pl = (hand.shock(400.0).us - 400.0) * out.summary.final_time;
     let (a, b) = (0.25 * x_pl, 0.75 * x_pl);
-    let mean = |name: &str| mean_over(&composite_field_1d(&out, name), a, b);
+    let mean = |name: &str| mean_over(&composite_field_1d(&out, name), a, b, 8);
     let (rho, von_mises, eps) = (mean("density"), mean("von_mises"), mean("plastic_strain"));
     let want = 2.0 / 3.0 * (rho / hand.rho0).ln() - von_mises / (3.0 * g);
     eprintln!("JC aluminium: plateau plastic strain {eps:.6} (kinematics {want:.6})");
@@ -708,8 +687,8 @@ fn the_temperature_behind_an_elastic_plastic_shock_follows_the_energy_partition(
     ] {
         let want = hand.temperature(state.rho, state.e, e_el);
         let isentrope = hand.temperature(state.rho, hand.isentrope_energy(state.rho), 0.0);
-        let measured = mean_over(&temperature, a, b);
-        let stored = mean_over(&elastic, a, b) / mean_over(&density, a, b);
+        let measured = mean_over(&temperature, a, b, 8);
+        let stored = mean_over(&elastic, a, b, 8) / mean_over(&density, a, b, 8);
         eprintln!(
             "temperature behind the {wave} wave: {measured:.4} K, expected {want:.4} K ({:+.4} K); isentrope \
              {isentrope:.4} K, elastic energy {stored:.2} J/kg (path {e_el:.2} J/kg, {:.4} K)",

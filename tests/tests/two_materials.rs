@@ -8,7 +8,7 @@
 
 use apps::run::RunOutcome;
 use verification::exact_riemann::{ExactRiemann, GasState};
-use verification::harness::{composite_cells, plot_field, run, worst_drift};
+use verification::harness::{composite_cells, nan_as_infinite, plot_field, run, worst, worst_drift};
 
 /// Plot field `name` on the valid cells of level `l` only (those its patches hold), as
 /// `(cell, value)`.
@@ -22,21 +22,6 @@ fn level_field(out: &RunOutcome, l: usize, name: &str) -> Vec<(amr::IntVect, f64
         .flat_map(|p| p.valid.cells())
         .map(|q| (q, values[domain.offset(q)]))
         .collect()
-}
-
-/// A deviation, a NaN counting as infinitely large (`f64::max` would drop it, and a run
-/// that went NaN would look perfect).
-fn deviation(d: f64) -> f64 {
-    if d.is_nan() {
-        f64::INFINITY
-    } else {
-        d
-    }
-}
-
-/// The largest of `values`, a NaN counting as infinitely large.
-fn worst(values: impl Iterator<Item = f64>) -> f64 {
-    values.map(deviation).fold(0.0, f64::max)
 }
 
 /// What an interface run measured: the largest relative deviation of pressure and of
@@ -221,12 +206,12 @@ fn water_air_shock_tube_along_y_on_refined_levels() {
         let geom = &out.levels[l].geom;
         let o = geom.domain.offset(q);
         let [p, u, v] = [0, 1, 2].map(|f| fields[l][f][o]);
-        ux = ux.max(deviation(v.abs()));
+        ux = ux.max(nan_as_infinite(v.abs()));
         let h = geom.dx()[1];
         let y = geom.prob_lo[1] + (q[1] as f64 + 0.5) * h;
         if y > lo && y < hi {
-            dp = dp.max(deviation((p / p_star - 1.0).abs()));
-            du = du.max(deviation((u / u_star - 1.0).abs()));
+            dp = dp.max(nan_as_infinite((p / p_star - 1.0).abs()));
+            du = du.max(nan_as_infinite((u / u_star - 1.0).abs()));
             let a = h * geom.dx()[0];
             mean_p += p * a;
             mean_u += u * a;
