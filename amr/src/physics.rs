@@ -103,9 +103,18 @@ pub trait PhysicsModule: Send + Sync {
     fn rhs(&self, state: &Patch, geom: &PatchGeometry, t: f64, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes);
 
     /// Values per face that `rhs` writes: one flux per component, plus face values
-    /// refluxing reads (the face velocity of [`crate::component::Reflux::Advected`]).
+    /// refluxing reads. The default counts the slots the components name (the face
+    /// velocity of [`crate::component::Reflux::Advected`]); override it only for face
+    /// values of the module's own.
     fn face_slots(&self) -> usize {
-        self.components().len()
+        let comps = self.components();
+        comps
+            .iter()
+            .filter_map(|c| match c.reflux {
+                crate::component::Reflux::Advected { face_velocity } => Some(face_velocity + 1),
+                _ => None,
+            })
+            .fold(comps.len(), usize::max)
     }
 
     /// The largest stable time step on this patch at a CFL number of one.

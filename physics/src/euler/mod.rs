@@ -273,11 +273,6 @@ impl PhysicsModule for Euler {
         &self.components
     }
 
-    fn face_slots(&self) -> usize {
-        // With two materials, the face velocity the mixture parameters' reflux needs.
-        self.components.len() + usize::from(self.multi_material)
-    }
-
     fn ghost_width(&self) -> i64 {
         sweep::GHOST as i64
     }
