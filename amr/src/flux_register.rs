@@ -66,6 +66,8 @@ pub struct FluxRegister {
     /// velocities advected scalars need.
     slots: Vec<usize>,
     corrections: Vec<Correction>,
+    /// Per coarse patch, the cells reflux corrects (each once, in index order).
+    corrected: Vec<Vec<IntVect>>,
     ratio: i64,
     dim: usize,
 }
@@ -183,6 +185,15 @@ impl FluxRegister {
         }
         let (slots, corrections) = plan(comps);
         let fine = vec![0.0; faces.len() * slots.len()];
+        let mut corrected = vec![Vec::new(); coarse_boxes.len()];
+        for (patch, cell) in faces.iter().filter_map(|f| f.target) {
+            corrected[patch].push(cell);
+        }
+        for cells in &mut corrected {
+            // A cell beside a fine corner borders the fine region through several faces.
+            cells.sort_unstable_by_key(|p| [p[2], p[1], p[0]]);
+            cells.dedup();
+        }
         FluxRegister {
             faces,
             fine_starts,
@@ -190,9 +201,16 @@ impl FluxRegister {
             fine,
             slots,
             corrections,
+            corrected,
             ratio,
             dim,
         }
+    }
+
+    /// The cells of coarse patch `patch` that [`FluxRegister::reflux`] corrects: the
+    /// cells outside the fine patches, in the domain, across a face from one.
+    pub fn corrected_cells(&self, patch: usize) -> &[IntVect] {
+        &self.corrected[patch]
     }
 
     /// Forgets all accumulated fluxes (at the start of a coarse step).

@@ -259,7 +259,24 @@ pub fn advance_level(
         timers.physics += wall.saturating_sub(fill_wall + reflux_wall);
         checked = results.into_iter().map(|r| (r.0, r.1)).collect();
     }
-    // The first failing patch of this rank, then of all ranks, so that all stop together.
+    let Some(failure) = first_failure(level, level_index, checked) else {
+        return Ok(());
+    };
+    // Leave the level as it was before the step: the last good state.
+    for (p, u0) in level.patches.iter_mut().zip(start.iter()) {
+        p.data.assign(&u0.data);
+    }
+    Err(failure)
+}
+
+/// The first failing patch of `level` (index `level_index`) over all ranks, from this
+/// rank's `checked` results per patch (collective: every rank learns the same patch, so
+/// that all stop together; the cell is known on its owner's rank).
+pub fn first_failure(
+    level: &Level,
+    level_index: usize,
+    checked: impl IntoIterator<Item = (usize, Result<(), BadCell>)>,
+) -> Option<StepFailure> {
     let first_bad = checked.into_iter().find_map(|(i, r)| r.err().map(|bad| (i, bad)));
     let mine = first_bad.as_ref().map_or(u64::MAX, |(i, _)| *i as u64);
     let first = level
@@ -269,14 +286,7 @@ pub fn advance_level(
         .map(|v| v[0])
         .min()
         .unwrap_or(u64::MAX);
-    if first == u64::MAX {
-        return Ok(());
-    }
-    // Leave the level as it was before the step: the last good state.
-    for (p, u0) in level.patches.iter_mut().zip(start.iter()) {
-        p.data.assign(&u0.data);
-    }
-    Err(StepFailure {
+    (first != u64::MAX).then(|| StepFailure {
         level: level_index,
         patch: first as usize,
         bad: first_bad.filter(|(i, _)| *i as u64 == first).map(|(_, bad)| bad),

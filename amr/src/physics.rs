@@ -85,6 +85,18 @@ impl fmt::Display for BadCell {
     }
 }
 
+/// The moments at which the framework runs a module's level passes
+/// ([`PhysicsModule::level_passes`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LevelEvent {
+    /// The level has just taken a step of `dt` (its RK stages and split step), before
+    /// any finer level steps inside it.
+    Stepped { dt: f64 },
+    /// A regrid has just rebuilt the level: its new patches were filled by copying old
+    /// data of the level and by prolongation from the coarser level.
+    Regridded,
+}
+
 /// A physics module: the equations the framework advances on every patch.
 pub trait PhysicsModule: Send + Sync {
     /// Names and transfer rules of the state components, in storage order.
@@ -152,6 +164,45 @@ pub trait PhysicsModule: Send + Sync {
     /// named). The default does nothing.
     fn split_step(&self, state: &mut Patch, geom: &PatchGeometry, t: f64, dt: f64) -> Result<(), BadCell> {
         let _ = (state, geom, t, dt);
+        Ok(())
+    }
+
+    /// How many passes over a level to run after `event`, each with every ghost cell of
+    /// the level filled first (same-level exchange, coarse-fine interpolation, physical
+    /// boundaries): for iterations whose values must cross patch boundaries between
+    /// sweeps, such as reinitialising a level set to a distance or extending interface
+    /// values along its normal, and (after a regrid) for restoring a property that
+    /// prolongation does not keep (a prolonged level set is no longer a distance). The
+    /// default is none.
+    fn level_passes(&self, event: LevelEvent) -> usize {
+        let _ = event;
+        0
+    }
+
+    /// Pass `pass` (from 0) of the passes after `event` on one patch at time `t`: it may
+    /// update the valid cells in place, reading its neighbours' values from the ghost
+    /// cells, which hold the values before this pass. A cell it cannot handle is a
+    /// [`BadCell`]: the step fails as with an unphysical state.
+    fn level_pass(
+        &self,
+        event: LevelEvent,
+        pass: usize,
+        state: &mut Patch,
+        geom: &PatchGeometry,
+        t: f64,
+    ) -> Result<(), BadCell> {
+        let _ = (event, pass, state, geom, t);
+        Ok(())
+    }
+
+    /// A pointwise correction of the coarse cells `cells` (valid cells of `state`) that
+    /// refluxing has just changed, at the end of a coarse step of `dt`. The correction
+    /// `correct_state` made after the last stage does not hold for them any more (a
+    /// deviatoric stress refluxed past the yield surface); only these cells need it, and
+    /// applying it again to every cell would be wrong where it is not idempotent (a
+    /// rate-dependent return). The default does nothing.
+    fn after_reflux(&self, state: &mut Patch, geom: &PatchGeometry, cells: &[IntVect], dt: f64) -> Result<(), BadCell> {
+        let _ = (state, geom, cells, dt);
         Ok(())
     }
 

@@ -2,7 +2,9 @@
 //! levels, subcycled or not, regridding) and the minimal module of
 //! `support/advection.rs`, whose answers are exact: conservation of an advected level
 //! set with refluxing, the stage time passed to `rhs`, the split source step once per
-//! level step over its dt, and a split step's failure stopping the step cleanly.
+//! level step over its dt, a split step's failure stopping the step cleanly, level
+//! passes with fresh ghost cells after a step and after a regrid, and the correction
+//! of exactly the cells refluxing changed.
 
 mod support;
 
@@ -12,23 +14,36 @@ use amr::comm::Comm;
 use amr::hierarchy::{Hierarchy, HierarchyError, RefinementParams};
 use amr::level::Level;
 use amr::tagging::{Criterion, NamedCriterion};
-use amr::Geometry;
-use support::advection::{Advection, CLOCK, DECAY, PHI};
+use amr::{Geometry, IntVect};
+use std::collections::{HashMap, VecDeque};
+use support::advection::{Advection, CLOCK, DECAY, FAR, HOPS, PHI, REFLUXED};
 
 /// A 2-D periodic unit square of 32 x 32 cells, refined twice (ratio 2) around the level
 /// set's circle of radius 0.2, regridded every 2 steps.
 fn hierarchy(module: &Advection, subcycling: bool) -> Hierarchy<'_> {
+    hierarchy_with(module, subcycling, 2, 2, 16)
+}
+
+/// The hierarchy of [`hierarchy`] refined at most `max_level` times, regridded every
+/// `regrid_int` steps, in patches of at most `max_grid_size` cells a side.
+fn hierarchy_with(
+    module: &Advection,
+    subcycling: bool,
+    max_level: usize,
+    regrid_int: u64,
+    max_grid_size: i64,
+) -> Hierarchy<'_> {
     let geom = Geometry::new(2, [32, 32, 1], [0.0; 3], [1.0, 1.0, 1.0], [true, true, false]);
     let params = RefinementParams {
-        max_level: 2,
+        max_level,
         ref_ratios: vec![2, 2],
-        regrid_int: 2,
+        regrid_int,
         regrid: RegridParams {
-            max_grid_size: 16,
+            max_grid_size,
             blocking_factor: 4,
             ..RegridParams::default()
         },
-        max_grid_size: 16,
+        max_grid_size,
         subcycling,
         // The band |phi| < 0.05 around the zero level set.
         criteria: vec![NamedCriterion {
@@ -166,4 +181,153 @@ fn a_failing_split_step_stops_the_step_and_keeps_the_last_good_state() {
         decay < 1e-14,
         "the state is the one before the failed step: off by {decay:e}"
     );
+}
+
+/// The cells of level `l` (valid cells of its patches, with the patch holding each).
+fn level_cells(h: &Hierarchy, l: usize) -> HashMap<IntVect, usize> {
+    let patches = &h.levels[l].level.patches;
+    let mut cells = HashMap::new();
+    for (i, p) in patches.iter().enumerate() {
+        cells.extend(p.valid.cells().map(|q| (q, i)));
+    }
+    cells
+}
+
+/// The face neighbours of cell `p` of level `l`, wrapped across the periodic domain.
+fn neighbours(h: &Hierarchy, l: usize, p: IntVect) -> Vec<IntVect> {
+    let domain = h.geoms[l].domain;
+    let mut out = Vec::new();
+    for d in 0..2 {
+        for side in [-1, 1] {
+            let mut q = p;
+            let n = domain.hi[d] - domain.lo[d] + 1;
+            q[d] = domain.lo[d] + (q[d] + side - domain.lo[d]).rem_euclid(n);
+            out.push(q);
+        }
+    }
+    out
+}
+
+/// Breadth-first hop counts over the cells of level `l` from `sources` (cells at zero).
+fn hops_from(
+    h: &Hierarchy,
+    l: usize,
+    cells: &HashMap<IntVect, usize>,
+    sources: Vec<IntVect>,
+) -> HashMap<IntVect, usize> {
+    let mut hops: HashMap<IntVect, usize> = sources.iter().map(|&p| (p, 0)).collect();
+    let mut queue: VecDeque<IntVect> = sources.into();
+    while let Some(p) = queue.pop_front() {
+        let next = hops[&p] + 1;
+        for q in neighbours(h, l, p) {
+            if cells.contains_key(&q) && !hops.contains_key(&q) {
+                hops.insert(q, next);
+                queue.push_back(q);
+            }
+        }
+    }
+    hops
+}
+
+/// Checks the level passes' hop counts on level `l` against a breadth-first search over
+/// the level's cells from those inside the circle: exact within `max` hops, `FAR`
+/// beyond, on every cell more than `max` hops from the edge of the level (where the
+/// sweeps read interpolated coarse values). Returns how many cells were checked, and
+/// how many of them have a count that a search within their own patch would not find
+/// (the count crossed a patch boundary).
+fn check_hops(h: &Hierarchy, l: usize, max: usize) -> (usize, usize) {
+    let cells = level_cells(h, l);
+    let patches = &h.levels[l].level.patches;
+    let value = |p: IntVect, c: usize| patches[cells[&p]].get(c, p);
+    let inside = |cells: &HashMap<IntVect, usize>| cells.keys().copied().filter(|&p| value(p, PHI) < 0.0).collect();
+    let exact = hops_from(h, l, &cells, inside(&cells));
+    let own_patch: Vec<HashMap<IntVect, usize>> = (0..patches.len())
+        .map(|i| {
+            let mine: HashMap<IntVect, usize> = cells.iter().filter(|(_, &j)| j == i).map(|(&p, &j)| (p, j)).collect();
+            hops_from(h, l, &mine, inside(&mine))
+        })
+        .collect();
+    let edge = cells
+        .keys()
+        .copied()
+        .filter(|&p| neighbours(h, l, p).iter().any(|q| !cells.contains_key(q)))
+        .collect();
+    let from_edge = hops_from(h, l, &cells, edge);
+    let (mut checked, mut crossed) = (0, 0);
+    for (&p, &patch) in &cells {
+        if from_edge.get(&p).is_some_and(|&e| e < max) {
+            continue;
+        }
+        let want = exact.get(&p).filter(|&&n| n <= max);
+        assert_eq!(value(p, HOPS), want.map_or(FAR, |&n| n as f64), "level {l}, cell {p:?}");
+        checked += 1;
+        crossed += usize::from(want.is_some_and(|n| own_patch[patch].get(&p) != Some(n)));
+    }
+    (checked, crossed)
+}
+
+/// The level passes after each step count hops across the 16 patches of a single
+/// level exactly: the ghost cells are filled before every pass (with one fill before
+/// the first pass only, counts could not cross a patch boundary).
+#[test]
+fn level_passes_after_a_step_see_fresh_ghost_cells() {
+    let module = module();
+    let mut h = hierarchy_with(&module, true, 0, 2, 8);
+    assert_eq!(h.levels[0].level.patches.len(), 16);
+    let dt = 0.5 * h.stable_dt(1.0);
+    run_to(&mut h, 0.1, dt).unwrap();
+    let (checked, crossed) = check_hops(&h, 0, module.hop_passes);
+    eprintln!("{checked} cells checked, {crossed} counted across a patch boundary");
+    assert_eq!(checked, 32 * 32);
+    assert!(crossed > 20, "{crossed}");
+}
+
+/// After a regrid, the passes run on the rebuilt levels (here the only passes: the
+/// module counts no hops after a step), coarse to fine, with ghost cells filled:
+/// every level above 0 holds exact hop counts away from its edge right after the
+/// regrid, though its data were copied from the old layout or prolonged.
+#[test]
+fn level_passes_run_on_rebuilt_levels_after_a_regrid() {
+    let mut module = module();
+    module.hops_after_step = false;
+    let mut h = hierarchy_with(&module, true, 2, 1000, 8);
+    let before: Vec<_> = h.levels.iter().map(|l| l.level.boxes()).collect();
+    let dt = 0.5 * h.stable_dt(1.0);
+    run_to(&mut h, 0.1, dt).unwrap();
+    let t = h.time();
+    h.regrid(0, t).unwrap();
+    assert_eq!(h.levels.len(), 3);
+    for (l, old_boxes) in before.iter().enumerate().skip(1) {
+        assert_ne!(&h.levels[l].level.boxes(), old_boxes, "level {l} was rebuilt");
+        let (checked, crossed) = check_hops(&h, l, module.hop_passes);
+        eprintln!("level {l}: {checked} cells checked, {crossed} counted across a patch boundary");
+        assert!(checked > 100 && crossed > 20, "level {l}: {checked}, {crossed}");
+    }
+}
+
+/// One level-0 step of a fixed three-level hierarchy (subcycled): the module corrects
+/// exactly the cells refluxing changes, once per step of their level: the cells of
+/// level l outside level l + 1 that share a face with it, once on level 0 and twice
+/// on level 1; no other cell outside the finer level.
+#[test]
+fn after_reflux_sees_exactly_the_refluxed_cells() {
+    let module = module();
+    let mut h = hierarchy_with(&module, true, 2, 1000, 16);
+    assert_eq!(h.levels.len(), 3);
+    h.step_to(0.5 * h.stable_dt(1.0)).unwrap();
+    for (l, steps) in [(0, 1.0), (1, 2.0)] {
+        let cells = level_cells(&h, l);
+        let finer: Vec<_> = h.levels[l + 1].level.boxes().iter().map(|b| b.coarsen(2, 2)).collect();
+        let covered = |p: &IntVect| finer.iter().any(|b| b.contains(*p));
+        let mut beside = 0;
+        for (p, &patch) in cells.iter().filter(|(p, _)| !covered(p)) {
+            let next_to_finer = neighbours(&h, l, *p).iter().any(covered);
+            let want = if next_to_finer { steps } else { 0.0 };
+            beside += usize::from(next_to_finer);
+            let got = h.levels[l].level.patches[patch].get(REFLUXED, *p);
+            assert_eq!(got, want, "level {l}, cell {p:?}");
+        }
+        eprintln!("level {l}: {beside} cells beside the finer level");
+        assert!(beside > 20);
+    }
 }

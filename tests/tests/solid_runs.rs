@@ -312,10 +312,10 @@ type Profile = Vec<(f64, f64, f64)>;
 /// stress softens); measured 1004.70 K (+0.06 K) and 880.16 K (-0.92 K; +0.05 K). In
 /// both runs, cell by cell over the whole shocked region (the wall-heated cells
 /// included: the two next to the wall melt in the slower run), a cell is molten
-/// exactly where its temperature is at or above the melt temperature. Not checked:
-/// coarse cells at a coarse-fine face, whose state carries the step's reflux
-/// correction, made after the plastic corrector (a molten one holds -0.26 MPa of
-/// deviatoric stress at the end of the step; printed).
+/// exactly where its temperature is at or above the melt temperature; that includes
+/// the coarse cells at the coarse-fine face, which refluxing changes after the last
+/// stage's plastic corrector and the module corrects again (without that, a molten
+/// one held -0.26 MPa of deviatoric stress at the end of the step).
 #[test]
 fn shock_melting_happens_where_the_hugoniot_temperature_passes_the_melt_temperature() {
     let al = material("aluminum");
@@ -352,10 +352,9 @@ fn shock_melting_happens_where_the_hugoniot_temperature_passes_the_melt_temperat
         let (pressure, normal) = (field("pressure"), field("stress_xx"));
         let is_molten = |i: usize| stress[i].2 == 0.0 && elastic[i].2 == 0.0;
         let centre = |i: usize| 0.5 * (temperature[i].0 + temperature[i].1);
-        let refluxed = next_to_finer(&temperature);
         let (a, b) = (0.25 * x_front, 0.75 * x_front);
         let plateau: Vec<usize> = (0..temperature.len())
-            .filter(|&i| temperature[i].0 >= a && temperature[i].1 <= b && !refluxed[i])
+            .filter(|&i| temperature[i].0 >= a && temperature[i].1 <= b)
             .collect();
         let t_plateau = mean_over(&temperature, a, b, 8);
         // The heat a solid plateau keeps as elastic athermal energy (none in a liquid).
@@ -380,13 +379,8 @@ fn shock_melting_happens_where_the_hugoniot_temperature_passes_the_melt_temperat
         }
         // Cell by cell behind the front: molten exactly where T >= Tm.
         let shocked: Vec<usize> = (0..temperature.len())
-            .filter(|&i| temperature[i].1 < x_front - 4.0 * fine_dx && !refluxed[i])
+            .filter(|&i| temperature[i].1 < x_front - 4.0 * fine_dx)
             .collect();
-        let reflux_stress = (0..temperature.len())
-            .filter(|&i| temperature[i].1 < x_front - 4.0 * fine_dx && refluxed[i])
-            .map(|i| (centre(i), temperature[i].2, stress[i].2))
-            .collect::<Vec<_>>();
-        eprintln!("{label}: coarse cells next to the fine level behind the front (x, T, S_xx): {reflux_stress:?}");
         let melted: Vec<f64> = shocked.iter().filter(|&&i| is_molten(i)).map(|&i| centre(i)).collect();
         eprintln!(
             "{label}: {} of {} shocked cells molten; the solid ones from {:?} m",
@@ -438,19 +432,6 @@ fn shock_melting_happens_where_the_hugoniot_temperature_passes_the_melt_temperat
             );
         }
     }
-}
-
-/// Which cells of a composite 1-D profile are coarser than a neighbour: coarse cells
-/// at a coarse-fine face, whose state carries the reflux correction made after the
-/// plastic corrector of their step.
-fn next_to_finer(profile: &[(f64, f64, f64)]) -> Vec<bool> {
-    let size = |i: usize| profile[i].1 - profile[i].0;
-    (0..profile.len())
-        .map(|i| {
-            let finer = |j: usize| size(j) < 0.75 * size(i);
-            (i > 0 && finer(i - 1)) || (i + 1 < profile.len() && finer(i + 1))
-        })
-        .collect()
 }
 
 /// Molten cells have no shear stiffness, in the waves as well as in the stress: in a
@@ -586,6 +567,7 @@ fn johnson_cook_hardening_sets_the_flow_stress_of_a_run() {
         .map(|l| names.iter().map(|n| plot_field(&out, l, n)).collect())
         .collect();
     let (mut worst, mut worst_without, mut count) = (0.0f64, f64::INFINITY, 0);
+    let (mut worst_refluxed, mut refluxed_on_surface) = (f64::NEG_INFINITY, 0);
     let (mut eps_lo, mut eps_hi) = (f64::INFINITY, 0.0f64);
     for (l, q) in composite_cells(&out.levels) {
         let skip = l == 0 && next_to_fine(&out.levels, q);
@@ -603,6 +585,14 @@ fn johnson_cook_hardening_sets_the_flow_stress_of_a_run() {
         let temperature = hand.temperature(rho, e, athermal);
         let flow = johnson_cook(jc, eps, rate, temperature, tm);
         if skip {
+            // Refluxed after the last stage, then returned again over the step's dt if
+            // the correction took it past the yield surface (and left alone inside it).
+            let increment = rate * dt;
+            let athermal = (rho_pl + rho_el + von_mises * increment) / rho;
+            let flow = johnson_cook(jc, eps, rate, hand.temperature(rho, e, athermal), tm);
+            let excess = (von_mises - flow) / flow;
+            worst_refluxed = worst_refluxed.max(excess);
+            refluxed_on_surface += usize::from(excess.abs() < 1e-12);
             continue;
         }
         worst = worst.max((von_mises - flow).abs() / flow);
@@ -626,6 +616,14 @@ fn johnson_cook_hardening_sets_the_flow_stress_of_a_run() {
     );
     assert!(jc.b * eps_hi.powf(jc.n) > 0.07 * jc.a);
     assert!(worst < 1e-12, "von Mises off the Johnson-Cook flow stress by {worst:e}");
+    eprintln!(
+        "JC aluminium: refluxed yielding cells: {refluxed_on_surface} on the flow stress, the largest von Mises \
+         stress over it {worst_refluxed:.2e}"
+    );
+    assert!(
+        worst_refluxed < 1e-12,
+        "a refluxed cell is {worst_refluxed:e} outside the yield surface"
+    );
     assert!(worst_without > 0.05, "the check must see the hardening term");
 
     // Plateau kinematics: the plastic strain is the total equivalent strain less the

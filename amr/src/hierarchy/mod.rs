@@ -7,16 +7,18 @@
 //!
 //! One coarse step of level l from t to t + dt (subcycled):
 //! 1. fill ghosts at t, keep the old state, step level l (SSP-RK3), keeping the
-//!    step-integrated fluxes for the flux registers;
+//!    step-integrated fluxes for the flux registers; run the module's level passes;
 //! 2. fill ghosts at t + dt (the new state finer levels interpolate to);
 //! 3. step level l + 1 `ratio[l]` times by dt / ratio (recursively);
-//! 4. reflux level l from the register, then average level l + 1 down onto it.
+//! 4. reflux level l from the register, let the module correct the refluxed cells,
+//!    then average level l + 1 down onto it.
 //!
 //! Without subcycling every level takes the same dt and one step per coarse step.
 //!
 //! This file holds the types and the construction of a hierarchy; the other files of the
 //! module do one job each: `step.rs` (the Berger-Oliger step and its rollback),
-//! `fill.rs` (ghost and coarse-fine fills), `regrid.rs` (tagging and regridding),
+//! `fill.rs` (ghost and coarse-fine fills), `passes.rs` (the module's level passes and
+//! its correction of refluxed cells), `regrid.rs` (tagging and regridding),
 //! `average_down.rs` (average-down, and copying where two patch lists overlap),
 //! `state.rs` (the state a checkpoint stores) and `diagnostics.rs` (composite integrals,
 //! what the hierarchy was doing).
@@ -24,6 +26,7 @@
 mod average_down;
 mod diagnostics;
 mod fill;
+mod passes;
 mod regrid;
 mod state;
 mod step;

@@ -7,6 +7,7 @@ use crate::cluster::{cover_for_finer, make_fine_boxes, morton_order, TagBitmap};
 use crate::coarse_fine::CoarseFinePlan;
 use crate::geometry::IndexBox;
 use crate::integrator::patch_geometry;
+use crate::physics::LevelEvent;
 use crate::tagging::{evaluate, NamedCriterion, PatchFields};
 use ndarray::Array4;
 use rayon::prelude::*;
@@ -206,6 +207,7 @@ impl Hierarchy<'_> {
             .unwrap_or(lbase);
         // Whether the level below the one being rebuilt changed its boxes.
         let mut coarser_changed = false;
+        let mut rebuilt = Vec::new();
         for (l, boxes) in new_boxes.iter().enumerate().take(new_finest + 1).skip(lbase + 1) {
             let coarser_rebuilt = coarser_changed;
             if l < self.levels.len() && self.levels[l].level.boxes() == *boxes {
@@ -217,6 +219,7 @@ impl Hierarchy<'_> {
                 continue;
             }
             coarser_changed = true;
+            rebuilt.push(l);
             let (mut level, reused) = self.replacement_level(l, boxes);
             // Old data of this level where it exists (the patches that moved over whole
             // have all of theirs)...
@@ -297,6 +300,16 @@ impl Hierarchy<'_> {
             *slot = Some(t);
         }
         self.timers.regrid += start.elapsed();
+        if self.physics.level_passes(LevelEvent::Regridded) > 0 {
+            for &l in rebuilt.iter().filter(|&&l| l <= new_finest) {
+                // A coarser level the passes changed has stale ghost cells, which this
+                // level's coarse-fine fills read.
+                if rebuilt.contains(&(l - 1)) {
+                    self.fill_ghosts(l - 1, t);
+                }
+                self.run_level_passes(l, LevelEvent::Regridded, t)?;
+            }
+        }
         Ok(())
     }
 }

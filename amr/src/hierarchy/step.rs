@@ -1,11 +1,13 @@
 //! The Berger-Oliger step of the hierarchy (`step_to`, and `advance`, the recursion over
-//! levels with subcycling, refluxing and average-down), the stable step, and the rollback
-//! of a failed step to the last good state (`save_last_good`, `restore_last_good`).
+//! levels with subcycling, the module's level passes, refluxing and average-down), the
+//! stable step, and the rollback of a failed step to the last good state
+//! (`save_last_good`, `restore_last_good`).
 
 use super::fill::LevelFill;
 use super::{Activity, Hierarchy, HierarchyError};
 use crate::integrator::{advance_level, max_dt};
 use crate::patch::Patch;
+use crate::physics::LevelEvent;
 use ndarray::Array4;
 use rayon::prelude::*;
 
@@ -142,6 +144,7 @@ impl Hierarchy<'_> {
             self.steps_per_level[l] += 1;
             self.cell_updates_per_level[l] += this.level.num_cells();
         }
+        self.run_level_passes(l, LevelEvent::Stepped { dt }, t_end)?;
         let start = std::time::Instant::now();
         {
             let this = &mut self.levels[l];
@@ -196,6 +199,7 @@ impl Hierarchy<'_> {
                 dx,
             );
             lev.finer_stepping_inside = false;
+            self.correct_refluxed_cells(l, dt)?;
             self.average_down(l + 1);
             self.timers.reflux += start.elapsed();
         }

@@ -11,21 +11,33 @@
 //! - `split_step`, once per step of a level, over its dt: `decay` is multiplied by
 //!   `exp(-k dt)`, the exact solution of `d decay/dt = -k decay`, so every cell holds
 //!   `exp(-k t)` to round-off; a step that would end after `fail_after` cannot be
-//!   taken (a `BadCell`, as stiff chemistry reports a cell it cannot advance).
+//!   taken (a `BadCell`, as stiff chemistry reports a cell it cannot advance);
+//! - `level_passes` and `level_pass`, after each step and after a regrid: `hops`, the
+//!   number of face-neighbour hops from the nearest cell inside the circle (`phi < 0`)
+//!   counted by Jacobi sweeps, one hop per pass, exact up to `hop_passes` hops and
+//!   `FAR` beyond; a sweep reads its neighbours in other patches from the ghost
+//!   cells, so it is exact only if the framework fills them before every pass (the
+//!   pattern of level-set reinitialisation and interface-value extension);
+//! - `after_reflux`: `refluxed` counts how often refluxing has changed each cell.
 //!
 //! The framework knows nothing of these equations beyond the component list.
 
 use amr::component::ComponentInfo;
+use amr::component::Interpolation;
 use amr::patch::Patch;
-use amr::physics::{BadCell, FaceFluxes, PatchGeometry, PhysicsModule};
-use amr::IndexBox;
+use amr::physics::{BadCell, FaceFluxes, LevelEvent, PatchGeometry, PhysicsModule};
+use amr::{IndexBox, IntVect};
 use ndarray::{Array4, Axis};
 
 /// Component indices.
 pub const PHI: usize = 0;
 pub const CLOCK: usize = 1;
 pub const DECAY: usize = 2;
+pub const HOPS: usize = 3;
+pub const REFLUXED: usize = 4;
 const GHOST: i64 = 1;
+/// The hop count of a cell more than `hop_passes` hops from the circle.
+pub const FAR: f64 = 1e9;
 
 pub struct Advection {
     pub dim: usize,
@@ -37,6 +49,11 @@ pub struct Advection {
     pub decay_rate: f64,
     /// The split step refuses a step that ends after this time.
     pub fail_after: f64,
+    /// Hops counted by the level passes (their number is one more: the first sets the
+    /// cells inside the circle to zero and the others to `FAR`).
+    pub hop_passes: usize,
+    /// Whether the hops are counted after each step too, not only after a regrid.
+    pub hops_after_step: bool,
     components: Vec<ComponentInfo>,
 }
 
@@ -48,13 +65,43 @@ impl Advection {
             omega,
             decay_rate,
             fail_after: f64::INFINITY,
+            hop_passes: 4,
+            hops_after_step: true,
             components: vec![
                 // Advected by a divergence-free velocity: a conservation law, refluxed.
                 ComponentInfo::conserved_scalar("phi"),
                 // No fluxes: nothing to reflux.
                 ComponentInfo::pointwise_scalar("clock"),
                 ComponentInfo::pointwise_scalar("decay"),
+                // Counts, copied into fine cells rather than interpolated (and so kept
+                // out of the limiter `phi`'s prolongation uses).
+                ComponentInfo {
+                    interpolation: Interpolation::PiecewiseConstant,
+                    ..ComponentInfo::pointwise_scalar("hops")
+                },
+                ComponentInfo {
+                    interpolation: Interpolation::PiecewiseConstant,
+                    ..ComponentInfo::pointwise_scalar("refluxed")
+                },
             ],
+        }
+    }
+
+    /// One Jacobi sweep of the hop count on the valid cells of `state`: each cell takes
+    /// the least of its count and its face neighbours' counts plus one, all as they
+    /// were before the sweep (ghost cells included).
+    fn sweep_hops(&self, state: &mut Patch) {
+        let before = state.clone();
+        for p in state.valid.cells() {
+            let mut hops = before.get(HOPS, p);
+            for d in 0..self.dim {
+                for side in [-1, 1] {
+                    let mut q = p;
+                    q[d] += side;
+                    hops = hops.min(before.get(HOPS, q) + 1.0);
+                }
+            }
+            state.set(HOPS, p, hops);
         }
     }
 }
@@ -121,6 +168,45 @@ impl PhysicsModule for Advection {
         let factor = (-self.decay_rate * dt).exp();
         let mut valid = state.valid_view_mut();
         valid.index_axis_mut(Axis(0), DECAY).mapv_inplace(|v| v * factor);
+        Ok(())
+    }
+
+    fn level_passes(&self, event: LevelEvent) -> usize {
+        match event {
+            LevelEvent::Stepped { .. } if !self.hops_after_step => 0,
+            _ => self.hop_passes + 1,
+        }
+    }
+
+    fn level_pass(
+        &self,
+        _event: LevelEvent,
+        pass: usize,
+        state: &mut Patch,
+        _geom: &PatchGeometry,
+        _t: f64,
+    ) -> Result<(), BadCell> {
+        if pass > 0 {
+            self.sweep_hops(state);
+            return Ok(());
+        }
+        for p in state.valid.cells() {
+            let inside = state.get(PHI, p) < 0.0;
+            state.set(HOPS, p, if inside { 0.0 } else { FAR });
+        }
+        Ok(())
+    }
+
+    fn after_reflux(
+        &self,
+        state: &mut Patch,
+        _geom: &PatchGeometry,
+        cells: &[IntVect],
+        _dt: f64,
+    ) -> Result<(), BadCell> {
+        for &p in cells {
+            state.set(REFLUXED, p, state.get(REFLUXED, p) + 1.0);
+        }
         Ok(())
     }
 

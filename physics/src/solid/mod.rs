@@ -218,6 +218,19 @@ impl PhysicsModule for Solid {
         plasticity::correct(self, state, dt);
     }
 
+    /// Refluxing corrects the conserved stress and energies of the coarse cells beside
+    /// a finer level after the last stage's return: those cells are returned again.
+    fn after_reflux(
+        &self,
+        state: &mut Patch,
+        _geom: &PatchGeometry,
+        cells: &[amr::IntVect],
+        dt: f64,
+    ) -> Result<(), BadCell> {
+        plasticity::correct_refluxed(self, state, cells, dt);
+        Ok(())
+    }
+
     fn max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64 {
         fields::max_dt(self, state, geom)
     }

@@ -25,17 +25,35 @@ use super::state::{store_stress, update_each_cell, CellState};
 use super::Solid;
 use crate::materials::strength::SymTensor;
 use amr::patch::Patch;
+use amr::{IndexBox, IntVect};
 
 /// Corrects the valid cells of `state` after a stage that advanced by `dt`.
 pub fn correct(solid: &Solid, state: &mut Patch, dt: f64) {
+    let valid = state.valid;
+    correct_region(solid, state, &valid, dt, true);
+}
+
+/// Corrects the cells `cells` of `state` that refluxing changed at the end of a coarse
+/// step of `dt`: a stress the flux correction took past the yield surface is returned
+/// onto it, and a molten cell's stress set back to zero. A cell the correction left
+/// inside the surface keeps its state, including the plastic strain rate of the
+/// step's last stage (a return of an elastic state would set that rate to zero).
+pub fn correct_refluxed(solid: &Solid, state: &mut Patch, cells: &[IntVect], dt: f64) {
+    for &p in cells {
+        correct_region(solid, state, &IndexBox::new(p, p), dt, false);
+    }
+}
+
+/// The return of the cells `region` of `state` over `dt`; an elastic cell's plastic
+/// strain rate is set to zero when `elastic_rate_is_zero`, kept otherwise.
+fn correct_region(solid: &Solid, state: &mut Patch, region: &IndexBox, dt: f64, elastic_rate_is_zero: bool) {
     let Some(strength) = solid.strength() else {
         return;
     };
     let layout = solid.layout;
     let ncomp = layout.ncomp;
     let t_ref = solid.material.thermal.reference_temperature;
-    let valid = state.valid;
-    update_each_cell(state, ncomp, &valid, |_, u| {
+    update_each_cell(state, ncomp, region, |_, u| {
         // An unphysical cell is left for the state check to report.
         if u[..ncomp].iter().any(|v| !v.is_finite()) || u[0] <= 0.0 {
             return;
@@ -58,6 +76,8 @@ pub fn correct(solid: &Solid, state: &mut Patch, dt: f64) {
             u[layout.plastic_strain] += c.rho * out.plastic_strain_increment;
             u[layout.elastic_energy] -= work;
             u[layout.plastic_energy] += (1.0 - strength.taylor_quinney) * work;
+        } else if !elastic_rate_is_zero {
+            return;
         }
         u[layout.strain_rate] = out.plastic_strain_rate;
         u[layout.localized] = if out.localized { 1.0 } else { 0.0 };
