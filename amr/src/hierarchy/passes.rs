@@ -4,6 +4,8 @@
 
 use super::{Activity, Hierarchy, HierarchyError};
 use crate::integrator::{first_failure, patch_geometry};
+use crate::level::Level;
+use crate::patch::Patch;
 use crate::physics::{BadCell, LevelEvent};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -29,15 +31,7 @@ impl Hierarchy<'_> {
             let start = Instant::now();
             let level = &mut self.levels[l].level;
             let pg = patch_geometry(level);
-            let rank = level.comm.rank();
-            let owners = &level.owners;
-            let checked: Vec<(usize, Result<(), BadCell>)> = level
-                .patches
-                .par_iter_mut()
-                .enumerate()
-                .filter(|(i, _)| owners[*i] == rank)
-                .map(|(i, patch)| (i, physics.level_pass(event, pass, patch, &pg, t)))
-                .collect();
+            let checked = on_local_patches(level, |_, patch| physics.level_pass(event, pass, patch, &pg, t));
             let failed = first_failure(level, l, checked);
             self.timers.physics += start.elapsed();
             if let Some(failure) = failed {
@@ -56,26 +50,30 @@ impl Hierarchy<'_> {
         let register = lev.register.as_ref().expect("a level with a finer one has a register");
         let level = &mut lev.level;
         let pg = patch_geometry(level);
-        let rank = level.comm.rank();
-        let owners = &level.owners;
-        let checked: Vec<(usize, Result<(), BadCell>)> = level
-            .patches
-            .par_iter_mut()
-            .enumerate()
-            .filter(|(i, _)| owners[*i] == rank)
-            .map(|(i, patch)| {
-                let cells = register.corrected_cells(i);
-                let result = if cells.is_empty() {
-                    Ok(())
-                } else {
-                    physics.after_reflux(patch, &pg, cells, dt)
-                };
-                (i, result)
-            })
-            .collect();
+        let checked = on_local_patches(level, |i, patch| match register.corrected_cells(i) {
+            [] => Ok(()),
+            cells => physics.after_reflux(patch, &pg, cells, dt),
+        });
         match first_failure(level, l, checked) {
             Some(failure) => Err(failure.into()),
             None => Ok(()),
         }
     }
+}
+
+/// `work` on each of this rank's patches of `level` in parallel, with its result per
+/// patch index.
+fn on_local_patches(
+    level: &mut Level,
+    work: impl Fn(usize, &mut Patch) -> Result<(), BadCell> + Sync,
+) -> Vec<(usize, Result<(), BadCell>)> {
+    let rank = level.comm.rank();
+    let owners = &level.owners;
+    level
+        .patches
+        .par_iter_mut()
+        .enumerate()
+        .filter(|(i, _)| owners[*i] == rank)
+        .map(|(i, patch)| (i, work(i, patch)))
+        .collect()
 }
