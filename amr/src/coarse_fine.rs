@@ -184,6 +184,11 @@ impl CoarseFinePlan {
         remote
     }
 
+    /// The fine cells the plan fills in patch `i`, as boxes.
+    pub fn fine_regions(&self, i: usize) -> Vec<IndexBox> {
+        self.regions[i].iter().map(|r| r.fine).collect()
+    }
+
     /// Fills the planned regions of all of this rank's `fine` patches (patch `i` is rank
     /// `fine_owners[i]`'s); see [`CoarseFinePlan::fill_patch`]. Collective.
     #[allow(clippy::too_many_arguments)]

@@ -4,8 +4,16 @@
 /// when it fills fine cells from coarse data (refinement and coarse-fine ghost cells).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Interpolation {
-    /// Conservative linear reconstruction with one MC limiter for the whole cell.
-    ConservativeLinear,
+    /// Conservative linear reconstruction, MC-limited with one factor per axis and cell
+    /// shared by the components of the same `group` (see [`crate::interpolate`]): the
+    /// components of one material's state share a group, so a contact limits all of
+    /// them alike, while a jump in another material's state does not flatten their
+    /// slopes.
+    ConservativeLinear { group: usize },
+    /// Linear reconstruction with the central-difference slopes, unlimited: for smooth
+    /// fields whose kinks are not jumps, such as a level set (a limiter would flatten
+    /// its slope at every extremum of the distance). Still conservative.
+    UnlimitedLinear,
     /// Piecewise constant: every fine cell takes the coarse value.
     PiecewiseConstant,
 }
@@ -42,7 +50,7 @@ impl ComponentInfo {
         ComponentInfo {
             name: name.to_string(),
             reflux: Reflux::Conserved,
-            interpolation: Interpolation::ConservativeLinear,
+            interpolation: Interpolation::ConservativeLinear { group: 0 },
             reflect_parity: [1.0; 3],
         }
     }

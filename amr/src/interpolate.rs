@@ -21,18 +21,20 @@
 //!    Phys. 23 (1977) 276-299; the "MC limiter" of LeVeque, *Finite Volume Methods for
 //!    Hyperbolic Problems*, 2002):
 //!    `s = minmod(2 (u - u[-1]), 2 (u[+1] - u), dc)`;
-//! 2. per axis, ONE factor for the cell: `alpha_d = min over ConservativeLinear
-//!    components of s / dc` (components with `dc == 0` impose nothing), so
-//!    `0 <= alpha_d <= 1`;
-//! 3. every ConservativeLinear component uses the slope `alpha_d * dc` on axis `d`, and the
-//!    fine cell value is `u + sum_d alpha_d dc_d xi_d`, with `xi_d` the offset of the fine
-//!    cell centre from the coarse one in coarse cell widths.
+//! 2. per axis, ONE factor for the cell and limiter group: `alpha_d = min over the
+//!    ConservativeLinear components of the group of s / dc` (components with `dc == 0`
+//!    impose nothing), so `0 <= alpha_d <= 1`;
+//! 3. every ConservativeLinear component uses its group's slope `alpha_d * dc` on axis
+//!    `d`, and the fine cell value is `u + sum_d alpha_d dc_d xi_d`, with `xi_d` the
+//!    offset of the fine cell centre from the coarse one in coarse cell widths.
 //!
-//! The factor is shared so that the fine cells see a consistent state: limiting density
-//! at a contact but not the momentum or energy would create spurious velocities and
-//! pressures, and limiting one mass fraction of a mixture but not another would break
-//! their sum. It is taken *per axis* (as AMReX does) so that a jump normal to x does not
-//! also flatten the perfectly smooth variation along y. The offsets `xi` of the fine cells
+//! The factor is shared within a group so that the fine cells see a consistent state:
+//! limiting density at a contact but not the momentum or energy would create spurious
+//! velocities and pressures, and limiting one mass fraction of a mixture but not another
+//! would break their sum. A module puts each material's state in a group of its own, so
+//! that a jump in one material does not flatten the slopes of another. It is taken *per
+//! axis* (as AMReX does) so that a jump normal to x does not also flatten the perfectly
+//! smooth variation along y. The offsets `xi` of the fine cells
 //! of one coarse cell are symmetric about zero and sum to zero, so the fine cells average
 //! back to the coarse value (conservation) up to round-off; in 1-D the fine values stay
 //! within the range of the coarse cell and its neighbours (`|alpha dc xi| < min(|dl|,|dr|)`
@@ -40,6 +42,10 @@
 //! contribution the same way, which keeps data that vary along one axis (planar fronts)
 //! or are sums of one-axis profiles within the range of the 3^dim neighbourhood; for
 //! general data a corner fine cell can slightly exceed it, as in AMReX.
+//!
+//! UnlimitedLinear components use the central differences `dc` themselves (factor 1):
+//! conservative the same way, exact for linear data everywhere, but not bounded by the
+//! neighbours.
 //!
 //! PiecewiseConstant components copy the coarse value into every fine cell (bit for bit)
 //! and take no part in the shared limiter.
@@ -149,11 +155,8 @@ pub fn prolong(
         fine.grown()
     );
     let cbox = fine_region.coarsen(ratio, dim);
-    let linear: Vec<bool> = comps
-        .iter()
-        .map(|c| c.interpolation == Interpolation::ConservativeLinear)
-        .collect();
-    let any_linear = linear.iter().any(|&l| l);
+    let transfers = Transfers::of(comps);
+    let any_linear = transfers.kinds.iter().any(|k| !matches!(k, Transfer::Constant));
     let needed = if any_linear { cbox.grow(used_axes(1, dim)) } else { cbox };
     assert!(
         coarse.grown().contains_box(&needed),
@@ -174,7 +177,9 @@ pub fn prolong(
     // stretch of storage.)
     let ncx = (cbox.hi[0] - cbox.lo[0] + 1) as usize;
     let nfx = (fine_region.hi[0] - fine_region.lo[0] + 1) as usize;
-    let mut factors = vec![1.0; dim * ncx];
+    // Per limiter group, then one of ones for unlimited components.
+    let ngroups = transfers.groups.len();
+    let mut factors = vec![1.0; (ngroups + 1) * dim * ncx];
     let mut slopes = vec![0.0; dim * ncx];
     // The fine cells of coarse cell index `pc` on axis `d` that lie in the region.
     let fine_range = |d: usize, pc: i64| {
@@ -185,15 +190,23 @@ pub fn prolong(
     for kc in cbox.lo[2]..=cbox.hi[2] {
         for jc in cbox.lo[1]..=cbox.hi[1] {
             let row = cs.cell([cbox.lo[0], jc, kc]);
-            if any_linear {
-                limiting_factors(cdata, &cs, row, ncx, &linear, &mut factors);
+            for (g, members) in transfers.groups.iter().enumerate() {
+                let group_factors = &mut factors[g * dim * ncx..(g + 1) * dim * ncx];
+                limiting_factors(cdata, &cs, row, ncx, members, group_factors);
             }
-            for (c, &is_linear) in linear.iter().enumerate() {
+            for (c, kind) in transfers.kinds.iter().enumerate() {
                 let base = c * cs.comp + row;
                 let u = &cdata[base..base + ncx];
-                if is_linear {
-                    // The shared factor times the central difference.
-                    for (d, (s, a)) in slopes.chunks_exact_mut(ncx).zip(factors.chunks_exact(ncx)).enumerate() {
+                let factor_slot = match *kind {
+                    Transfer::Constant => None,
+                    Transfer::Limited(g) => Some(g),
+                    Transfer::Unlimited => Some(ngroups),
+                };
+                let is_linear = factor_slot.is_some();
+                if let Some(slot) = factor_slot {
+                    // The factor times the central difference.
+                    let own = &factors[slot * dim * ncx..(slot + 1) * dim * ncx];
+                    for (d, (s, a)) in slopes.chunks_exact_mut(ncx).zip(own.chunks_exact(ncx)).enumerate() {
                         let st = cs.axis[d];
                         let (lower, upper) = (&cdata[base - st..][..ncx], &cdata[base + st..][..ncx]);
                         for (((s, &a), &ul), &ur) in s.iter_mut().zip(a).zip(lower).zip(upper) {
@@ -240,14 +253,56 @@ pub fn prolong(
     }
 }
 
+/// How prolongation treats one component.
+#[derive(Clone, Copy, Debug)]
+enum Transfer {
+    Constant,
+    /// MC-limited with the factor of limiter group number `n` (an index into
+    /// [`Transfers::groups`], not the component's group id).
+    Limited(usize),
+    Unlimited,
+}
+
+/// Each component's transfer, and the components of each limiter group.
+struct Transfers {
+    kinds: Vec<Transfer>,
+    groups: Vec<Vec<usize>>,
+}
+
+impl Transfers {
+    fn of(comps: &[ComponentInfo]) -> Self {
+        let mut ids: Vec<usize> = Vec::new();
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        let kinds = comps
+            .iter()
+            .enumerate()
+            .map(|(c, info)| match info.interpolation {
+                Interpolation::PiecewiseConstant => Transfer::Constant,
+                Interpolation::UnlimitedLinear => Transfer::Unlimited,
+                Interpolation::ConservativeLinear { group } => {
+                    let n = ids.iter().position(|&g| g == group).unwrap_or_else(|| {
+                        ids.push(group);
+                        groups.push(Vec::new());
+                        ids.len() - 1
+                    });
+                    groups[n].push(c);
+                    Transfer::Limited(n)
+                }
+            })
+            .collect();
+        Transfers { kinds, groups }
+    }
+}
+
 /// The shared per-axis limiting factors (step 2 of the module documentation) of the `n`
 /// coarse cells of one row starting at offset `row` of component 0's storage, into
 /// `factors` (`factors[d * n + i]` is `alpha_d` of cell `i`): the minimum over the
-/// ConservativeLinear components of `limited slope / central difference`, or 1 where no
-/// component imposes a limit. The neighbours along each used axis must be stored.
-fn limiting_factors(data: &[f64], cs: &Strides, row: usize, n: usize, linear: &[bool], factors: &mut [f64]) {
+/// components `members` (one limiter group) of `limited slope / central difference`, or
+/// 1 where no component imposes a limit. The neighbours along each used axis must be
+/// stored.
+fn limiting_factors(data: &[f64], cs: &Strides, row: usize, n: usize, members: &[usize], factors: &mut [f64]) {
     factors.fill(1.0);
-    for (c, _) in linear.iter().enumerate().filter(|(_, &l)| l) {
+    for &c in members {
         let base = c * cs.comp + row;
         for (d, alpha) in factors.chunks_exact_mut(n).enumerate() {
             let st = cs.axis[d];

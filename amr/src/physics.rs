@@ -206,6 +206,17 @@ pub trait PhysicsModule: Send + Sync {
         Ok(())
     }
 
+    /// An adjustment of the cells `regions` of `state` that prolongation from the coarser
+    /// level has just filled (after every component is interpolated): the coarse-fine
+    /// ghost cells at each ghost fill, and at a regrid the new cells of a rebuilt level
+    /// that its old patches did not hold. For what interpolation does not keep: bounds
+    /// (a volume fraction in [0, 1]), consistency between components (level sets that
+    /// overlap after interpolation), or values that mean nothing on another level's
+    /// cells. The default does nothing.
+    fn after_prolongation(&self, state: &mut Patch, geom: &PatchGeometry, regions: &[IndexBox]) {
+        let _ = (state, geom, regions);
+    }
+
     /// Refinement criteria the module supplies by name, for decks to use.
     fn criteria(&self) -> Vec<&'static str> {
         Vec::new()

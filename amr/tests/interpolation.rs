@@ -294,6 +294,106 @@ fn limiter_is_shared_by_components() {
     }
 }
 
+/// Limiter groups: two materials' densities, the first with the jump of
+/// `limiter_is_shared_by_components` (cells 2 to 4 limited), the second smooth, each
+/// with a smooth partial density `2 + 0.1 i` in its own group. The first material's
+/// partial takes the jump's factors, the second's keeps its full slope (exact linear
+/// data), and so does the smooth material's density. With all four in one group, the
+/// smooth ones would be flattened too (checked). Tolerance 1e-14 absolute.
+#[test]
+fn limiter_groups_limit_apart() {
+    let in_group = |name: &str, group: usize| ComponentInfo {
+        interpolation: Interpolation::ConservativeLinear { group },
+        ..ComponentInfo::conserved_scalar(name)
+    };
+    let grouped = vec![
+        in_group("rho_a", 0),
+        in_group("partial_a", 0),
+        in_group("rho_b", 7),
+        in_group("partial_b", 7),
+    ];
+    let shared: Vec<ComponentInfo> = grouped.iter().map(|c| in_group(&c.name, 0)).collect();
+    let valid = cube(1, 8);
+    let mut coarse = Patch::new(valid, [1, 0, 0], 4);
+    fill(&mut coarse, 0, |p| match p[0] {
+        i if i <= 2 => 1.0,
+        3 => 2.0,
+        _ => 7.0,
+    });
+    for c in 1..4 {
+        fill(&mut coarse, c, |p| 2.0 + 0.1 * p[0] as f64);
+    }
+    let ratio = 2;
+    let fine_valid = valid.refine(ratio, 1);
+    for (comps, smooth_kept) in [(&grouped, true), (&shared, false)] {
+        let mut fine = Patch::new(fine_valid, [0; 3], 4);
+        prolong(&coarse, &mut fine, &fine_valid, ratio, 1, comps);
+        let mut flattened = 0;
+        for p in fine_valid.cells() {
+            let ic = p[0].div_euclid(ratio);
+            let xi = (p[0] - ic * ratio) as f64 / ratio as f64 + 0.5 / ratio as f64 - 0.5;
+            let alpha = match ic {
+                2 | 4 => 0.0,
+                3 => 2.0 / 3.0,
+                _ => 1.0,
+            };
+            let linear = 2.0 + 0.1 * (ic as f64 + xi);
+            let limited = 2.0 + 0.1 * ic as f64 + alpha * 0.1 * xi;
+            assert!((fine.get(1, p) - limited).abs() <= 1e-14, "cell {p:?}: partial_a");
+            for c in 2..4 {
+                let want = if smooth_kept { linear } else { limited };
+                assert!((fine.get(c, p) - want).abs() <= 1e-14, "cell {p:?}: component {c}");
+                flattened += usize::from((fine.get(c, p) - linear).abs() > 1e-3);
+            }
+        }
+        assert_eq!(flattened > 0, !smooth_kept, "{flattened} flattened values");
+    }
+}
+
+/// UnlimitedLinear takes the central differences unlimited: across an extremum (the
+/// kink of |x - 0.5|, a level set's distance) and a jump alike, every fine value is
+/// `u + dc xi`, and the fine cells average back to the coarse value to round-off. A
+/// limited component at the same kink gets a zero slope there.
+#[test]
+fn unlimited_linear_keeps_central_slopes() {
+    let comps = vec![
+        ComponentInfo {
+            interpolation: Interpolation::UnlimitedLinear,
+            ..ComponentInfo::pointwise_scalar("distance")
+        },
+        ComponentInfo::conserved_scalar("limited"),
+    ];
+    let valid = cube(1, 8);
+    let mut coarse = Patch::new(valid, [1, 0, 0], 2);
+    let distance = |i: i64| ((i as f64 + 0.5) / 8.0 - 0.45).abs() + if i >= 6 { 1.0 } else { 0.0 };
+    fill(&mut coarse, 0, |p| distance(p[0]));
+    fill(&mut coarse, 1, |p| distance(p[0]));
+    for ratio in [2, 4] {
+        let fine_valid = valid.refine(ratio, 1);
+        let mut fine = Patch::new(fine_valid, [0; 3], 2);
+        prolong(&coarse, &mut fine, &fine_valid, ratio, 1, &comps);
+        for ic in 0..8 {
+            let dc = 0.5 * (distance(ic + 1) - distance(ic - 1));
+            let mut sum = 0.0;
+            for m in 0..ratio {
+                let p = [ic * ratio + m, 0, 0];
+                let xi = (2 * m + 1 - ratio) as f64 / (2 * ratio) as f64;
+                let want = distance(ic) + dc * xi;
+                assert!((fine.get(0, p) - want).abs() <= 1e-15, "ratio {ratio}, cell {p:?}");
+                sum += fine.get(0, p);
+            }
+            assert!(
+                (sum / ratio as f64 - distance(ic)).abs() <= 1e-15,
+                "ratio {ratio}, coarse cell {ic}"
+            );
+        }
+        // Coarse cell 3 holds the minimum of the distance: the MC limiter zeroes its slope.
+        let at_minimum = [3 * ratio, 0, 0];
+        assert_eq!(fine.get(1, at_minimum), distance(3));
+        assert_ne!(fine.get(0, at_minimum), distance(3));
+    }
+}
+
 /// The shared factor is per axis: in 2-D a density jump normal to x zeroes the x-slope
 /// of the smooth momentum next to the jump but leaves its y-slope alone. Tolerance 1e-14.
 #[test]

@@ -231,11 +231,10 @@ fn hops_from(
 
 /// Checks the level passes' hop counts on level `l` against a breadth-first search over
 /// the level's cells from those inside the circle: exact within `max` hops, `FAR`
-/// beyond, on every cell more than `max` hops from the edge of the level (where the
-/// sweeps read interpolated coarse values). Returns how many cells were checked, and
-/// how many of them have a count that a search within their own patch would not find
-/// (the count crossed a patch boundary).
-fn check_hops(h: &Hierarchy, l: usize, max: usize) -> (usize, usize) {
+/// beyond, on every cell (the prolonged ghost cells at the level's edge hold `FAR`).
+/// Returns how many of them have a count that a search within their own patch would
+/// not find (the count crossed a patch boundary).
+fn check_hops(h: &Hierarchy, l: usize, max: usize) -> usize {
     let cells = level_cells(h, l);
     let patches = &h.levels[l].level.patches;
     let value = |p: IntVect, c: usize| patches[cells[&p]].get(c, p);
@@ -247,23 +246,13 @@ fn check_hops(h: &Hierarchy, l: usize, max: usize) -> (usize, usize) {
             hops_from(h, l, &mine, inside(&mine))
         })
         .collect();
-    let edge = cells
-        .keys()
-        .copied()
-        .filter(|&p| neighbours(h, l, p).iter().any(|q| !cells.contains_key(q)))
-        .collect();
-    let from_edge = hops_from(h, l, &cells, edge);
-    let (mut checked, mut crossed) = (0, 0);
+    let mut crossed = 0;
     for (&p, &patch) in &cells {
-        if from_edge.get(&p).is_some_and(|&e| e < max) {
-            continue;
-        }
         let want = exact.get(&p).filter(|&&n| n <= max);
         assert_eq!(value(p, HOPS), want.map_or(FAR, |&n| n as f64), "level {l}, cell {p:?}");
-        checked += 1;
         crossed += usize::from(want.is_some_and(|n| own_patch[patch].get(&p) != Some(n)));
     }
-    (checked, crossed)
+    crossed
 }
 
 /// The level passes after each step count hops across the 16 patches of a single
@@ -276,16 +265,16 @@ fn level_passes_after_a_step_see_fresh_ghost_cells() {
     assert_eq!(h.levels[0].level.patches.len(), 16);
     let dt = 0.5 * h.stable_dt(1.0);
     run_to(&mut h, 0.1, dt).unwrap();
-    let (checked, crossed) = check_hops(&h, 0, module.hop_passes);
-    eprintln!("{checked} cells checked, {crossed} counted across a patch boundary");
-    assert_eq!(checked, 32 * 32);
+    let crossed = check_hops(&h, 0, module.hop_passes);
+    eprintln!("{crossed} cells counted across a patch boundary");
     assert!(crossed > 20, "{crossed}");
 }
 
 /// After a regrid, the passes run on the rebuilt levels (here the only passes: the
 /// module counts no hops after a step), coarse to fine, with ghost cells filled:
-/// every level above 0 holds exact hop counts away from its edge right after the
-/// regrid, though its data were copied from the old layout or prolonged.
+/// every level above 0 holds exact hop counts right after the regrid, though its data
+/// were copied from the old layout or prolonged (and its ghost cells at the edge
+/// prolonged, then set to `FAR` by `after_prolongation`).
 #[test]
 fn level_passes_run_on_rebuilt_levels_after_a_regrid() {
     let mut module = module();
@@ -299,10 +288,60 @@ fn level_passes_run_on_rebuilt_levels_after_a_regrid() {
     assert_eq!(h.levels.len(), 3);
     for (l, old_boxes) in before.iter().enumerate().skip(1) {
         assert_ne!(&h.levels[l].level.boxes(), old_boxes, "level {l} was rebuilt");
-        let (checked, crossed) = check_hops(&h, l, module.hop_passes);
-        eprintln!("level {l}: {checked} cells checked, {crossed} counted across a patch boundary");
-        assert!(checked > 100 && crossed > 20, "level {l}: {checked}, {crossed}");
+        let crossed = check_hops(&h, l, module.hop_passes);
+        eprintln!("level {l}: {crossed} cells counted across a patch boundary");
+        assert!(crossed > 20, "level {l}: {crossed}");
     }
+}
+
+/// At a regrid, `after_prolongation` sees exactly the new cells that the rebuilt
+/// level's old patches did not hold: with no passes at all, the hop counts of every
+/// level above 0 are the initial zeros where the old level was and `FAR` elsewhere.
+/// (The ghost-cell path: `hop_counts_of_the_finest_level_are_exact_through_steps`.)
+#[test]
+fn after_prolongation_sees_the_prolonged_cells_of_a_regrid() {
+    let mut module = module();
+    (module.hops_after_step, module.hops_after_regrid) = (false, false);
+    let mut h = hierarchy_with(&module, true, 2, 1000, 8);
+    let before: Vec<_> = h.levels.iter().map(|l| l.level.boxes()).collect();
+    let dt = 0.5 * h.stable_dt(1.0);
+    run_to(&mut h, 0.1, dt).unwrap();
+    let t = h.time();
+    h.regrid(0, t).unwrap();
+    assert_eq!(h.levels.len(), 3);
+    for (l, old_boxes) in before.iter().enumerate().skip(1) {
+        let (mut old, mut new) = (0, 0);
+        for (p, patch) in level_cells(&h, l) {
+            let held = old_boxes.iter().any(|b| b.contains(p));
+            let want = if held { 0.0 } else { FAR };
+            assert_eq!(
+                h.levels[l].level.patches[patch].get(HOPS, p),
+                want,
+                "level {l}, cell {p:?}"
+            );
+            (old, new) = (old + usize::from(held), new + usize::from(!held));
+        }
+        eprintln!("level {l}: {old} cells copied, {new} prolonged");
+        assert!(old > 100 && new > 100, "level {l}: {old} copied, {new} prolonged");
+    }
+}
+
+/// Through steps with passes after each and regrids, the hop counts of the finest
+/// level of a three-level hierarchy are exact right up to its edge, where the
+/// coarse-fine ghost cells hold `FAR` from `after_prolongation` at every fill. (The
+/// coarser levels' counts under finer ones are averages of the finer counts after the
+/// step, not counts.)
+#[test]
+fn hop_counts_of_the_finest_level_are_exact_through_steps() {
+    let module = module();
+    let mut h = hierarchy_with(&module, true, 2, 2, 8);
+    let dt = 0.5 * h.stable_dt(1.0);
+    run_to(&mut h, 0.1, dt).unwrap();
+    assert!(h.regrids > 0);
+    assert_eq!(h.levels.len(), 3);
+    let crossed = check_hops(&h, 2, module.hop_passes);
+    eprintln!("level 2: {crossed} cells counted across a patch boundary");
+    assert!(crossed > 20, "{crossed}");
 }
 
 /// One level-0 step of a fixed three-level hierarchy (subcycled): the module corrects

@@ -10,6 +10,7 @@ use crate::geometry::Geometry;
 use crate::integrator::StageFill;
 use crate::level::Level;
 use crate::patch::Patch;
+use crate::physics::{PatchGeometry, PhysicsModule};
 
 /// Both ends of a coarse interval prolonged onto a fine level's coarse-fine regions. A
 /// fine level fills its coarse-fine ghost cells 6 to 8 times per coarse step (three RK
@@ -36,6 +37,7 @@ impl Hierarchy<'_> {
             this.interval.as_ref(),
             &self.bcs,
             comps,
+            self.physics,
             t,
         );
     }
@@ -78,6 +80,7 @@ impl Hierarchy<'_> {
 
 /// Fills the ghost cells of `level` at time `t`: exchange, coarse-fine fill from
 /// `coarse` (time-interpolated between its old and new states), boundaries.
+#[allow(clippy::too_many_arguments)]
 fn fill_level_ghosts(
     level: &mut Level,
     plan: Option<&CoarseFinePlan>,
@@ -85,9 +88,10 @@ fn fill_level_ghosts(
     interval: Option<&IntervalProlongation>,
     bcs: &Boundaries,
     comps: &[ComponentInfo],
+    physics: &dyn PhysicsModule,
     t: f64,
 ) {
-    let mut fill = LevelFill::new(plan, coarse, interval, level, bcs, comps);
+    let mut fill = LevelFill::new(plan, coarse, interval, level, bcs, comps, physics);
     fill.prepare(t);
     level.fill_ghosts_with(|i, p| fill.fill(i, p, t));
 }
@@ -95,13 +99,15 @@ fn fill_level_ghosts(
 /// The fill of a level's ghost cells that the same-level exchange leaves: from the
 /// coarser level where `plan` says (interpolated in time between its old and new
 /// states, then in space; pieces of other ranks' coarse patches gathered once per fill
-/// time in `prepare`), then the physical boundaries.
+/// time in `prepare`), the module's adjustment of the prolonged cells, then the
+/// physical boundaries.
 pub(super) struct LevelFill<'a> {
     coarse: Option<(&'a CoarseFinePlan, &'a AmrLevel)>,
     interval: Option<&'a IntervalProlongation>,
     fine_owners: Vec<usize>,
     bcs: &'a Boundaries,
     comps: &'a [ComponentInfo],
+    physics: &'a dyn PhysicsModule,
     geom: Geometry,
     remote: RemoteSources,
 }
@@ -114,6 +120,7 @@ impl<'a> LevelFill<'a> {
         fine: &Level,
         bcs: &'a Boundaries,
         comps: &'a [ComponentInfo],
+        physics: &'a dyn PhysicsModule,
     ) -> Self {
         LevelFill {
             coarse: plan.zip(coarse),
@@ -121,6 +128,7 @@ impl<'a> LevelFill<'a> {
             fine_owners: fine.owners.clone(),
             bcs,
             comps,
+            physics,
             geom: fine.geom.clone(),
             remote: RemoteSources::default(),
         }
@@ -137,6 +145,15 @@ fn coarse_states(c: &AmrLevel, t: f64) -> (&[Patch], f64) {
 }
 
 impl LevelFill<'_> {
+    /// What the module sees of the fine level's grid.
+    fn patch_geometry(&self) -> PatchGeometry {
+        PatchGeometry {
+            dim: self.geom.dim,
+            dx: self.geom.dx(),
+            prob_lo: self.geom.prob_lo,
+        }
+    }
+
     /// The interval's prolonged states, when they are those of the coarse level's
     /// current interval.
     fn current_interval(&self) -> Option<&IntervalProlongation> {
@@ -181,6 +198,10 @@ impl StageFill for LevelFill<'_> {
                     self.comps,
                     &self.remote,
                 ),
+            }
+            let regions = plan.fine_regions(i);
+            if !regions.is_empty() {
+                self.physics.after_prolongation(p, &self.patch_geometry(), &regions);
             }
         }
         self.bcs.fill(p, &self.geom, self.comps, t);

@@ -284,6 +284,19 @@ impl Hierarchy<'_> {
                 self.comps(),
                 &self.comm,
             );
+            let (pg, rank, physics) = (patch_geometry(&level), self.comm.rank(), self.physics);
+            let owners = &level.owners;
+            level
+                .patches
+                .par_iter_mut()
+                .enumerate()
+                .filter(|(i, _)| owners[*i] == rank)
+                .for_each(|(i, patch)| {
+                    let regions = plan.fine_regions(i);
+                    if !regions.is_empty() {
+                        physics.after_prolongation(patch, &pg, &regions);
+                    }
+                });
             let mut wrapped = self.wrap_level(level, t);
             wrapped.steps = self.levels.get(l).map_or(0, |old| old.steps);
             if l < self.levels.len() {

@@ -119,6 +119,7 @@ impl Hierarchy<'_> {
                 &this.level,
                 &self.bcs,
                 &self.comps,
+                physics,
             );
             advance_level(
                 &mut this.level,

@@ -18,6 +18,10 @@
 //!   `FAR` beyond; a sweep reads its neighbours in other patches from the ghost
 //!   cells, so it is exact only if the framework fills them before every pass (the
 //!   pattern of level-set reinitialisation and interface-value extension);
+//! - `after_prolongation`: a hop count prolonged from the coarser level counts that
+//!   level's cells, so the prolonged cells (ghost cells at coarse-fine faces, new
+//!   cells at a regrid) get `FAR`, an upper bound the passes lower; the counts of a
+//!   fine level are then exact right up to its edge;
 //! - `after_reflux`: `refluxed` counts how often refluxing has changed each cell.
 //!
 //! The framework knows nothing of these equations beyond the component list.
@@ -52,8 +56,9 @@ pub struct Advection {
     /// Hops counted by the level passes (their number is one more: the first sets the
     /// cells inside the circle to zero and the others to `FAR`).
     pub hop_passes: usize,
-    /// Whether the hops are counted after each step too, not only after a regrid.
+    /// Whether the hops are counted after each step, and after a regrid.
     pub hops_after_step: bool,
+    pub hops_after_regrid: bool,
     components: Vec<ComponentInfo>,
 }
 
@@ -67,6 +72,7 @@ impl Advection {
             fail_after: f64::INFINITY,
             hop_passes: 4,
             hops_after_step: true,
+            hops_after_regrid: true,
             components: vec![
                 // Advected by a divergence-free velocity: a conservation law, refluxed.
                 ComponentInfo::conserved_scalar("phi"),
@@ -172,9 +178,14 @@ impl PhysicsModule for Advection {
     }
 
     fn level_passes(&self, event: LevelEvent) -> usize {
-        match event {
-            LevelEvent::Stepped { .. } if !self.hops_after_step => 0,
-            _ => self.hop_passes + 1,
+        let counted = match event {
+            LevelEvent::Stepped { .. } => self.hops_after_step,
+            LevelEvent::Regridded => self.hops_after_regrid,
+        };
+        if counted {
+            self.hop_passes + 1
+        } else {
+            0
         }
     }
 
@@ -195,6 +206,14 @@ impl PhysicsModule for Advection {
             state.set(HOPS, p, if inside { 0.0 } else { FAR });
         }
         Ok(())
+    }
+
+    fn after_prolongation(&self, state: &mut Patch, _geom: &PatchGeometry, regions: &[IndexBox]) {
+        for region in regions {
+            for p in region.cells() {
+                state.set(HOPS, p, FAR);
+            }
+        }
     }
 
     fn after_reflux(

@@ -144,7 +144,8 @@ pub struct AmrDeck {
 /// Coarse-to-fine interpolation, as a deck names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Interpolation {
-    /// Conservative linear with MC slopes, one limiter for all components of a cell.
+    /// Conservative linear with MC slopes, one limiter for all components of a cell
+    /// (whatever groups the module limits its components in).
     ConservativeLinear,
     /// Every fine cell takes its coarse cell's value.
     PiecewiseConstant,

@@ -437,7 +437,9 @@ fn refinement_params(a: &AmrDeck) -> RefinementParams {
         subcycling: a.subcycling,
         criteria: a.criteria.clone(),
         interpolation: a.interpolation.map(|i| match i {
-            crate::deck::Interpolation::ConservativeLinear => amr::component::Interpolation::ConservativeLinear,
+            crate::deck::Interpolation::ConservativeLinear => {
+                amr::component::Interpolation::ConservativeLinear { group: 0 }
+            }
             crate::deck::Interpolation::PiecewiseConstant => amr::component::Interpolation::PiecewiseConstant,
         }),
     }
