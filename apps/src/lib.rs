@@ -4,6 +4,7 @@ pub mod deck;
 pub mod failure;
 pub mod image;
 pub mod materials_cli;
+pub mod modules;
 pub mod overrides;
 pub mod postprocess;
 pub mod problems;

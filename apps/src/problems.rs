@@ -1,66 +1,26 @@
 //! Problem setups: turn a deck into the geometry, physics module, boundary conditions
-//! and initial data of a run.
+//! and initial data of a run. The module comes from [`modules::of`] and supplies the
+//! conversions (a material's primitive states to conserved ones, inflow faces); this
+//! file decides what goes where, the same for every module.
 
-use crate::deck::{BoundaryDeck, Deck, InitialDeck, MaterialDeck, PhysicsDeck, ShapeDeck, StateDeck, TimedState};
+use crate::deck::{BoundaryDeck, Deck, InitialDeck, ShapeDeck, StateDeck};
+use crate::modules::{self, primitive, Module};
 use amr::boundary::{Boundaries, BoundaryCondition};
 use amr::level::Level;
 use amr::physics::PhysicsModule;
 use amr::Geometry;
-use physics::euler::eos::StiffenedGas;
-use physics::euler::{Euler, Primitive};
-use physics::solid::Solid;
+use physics::euler::Primitive;
 use rayon::prelude::*;
 use std::sync::Arc;
 
 /// The conserved state at a point.
 pub type InitialState = Arc<dyn Fn([f64; 3]) -> Vec<f64> + Send + Sync>;
 
-/// The physics module a deck asks for.
-#[derive(Clone, Debug)]
-pub enum Physics {
-    Euler(Euler),
-    Solid(Box<Solid>),
-}
-
-impl Physics {
-    /// The module as the framework sees it.
-    pub fn module(&self) -> &dyn PhysicsModule {
-        match self {
-            Physics::Euler(e) => e,
-            Physics::Solid(s) => s.as_ref(),
-        }
-    }
-
-    /// The solid module, if the deck runs one.
-    pub fn solid(&self) -> Option<&Solid> {
-        match self {
-            Physics::Solid(s) => Some(s.as_ref()),
-            Physics::Euler(_) => None,
-        }
-    }
-
-    /// The map from primitive states of material `material` to conserved states.
-    fn converter(&self, deck: &Deck, material: &str) -> Converter {
-        match self {
-            Physics::Euler(e) => {
-                let (e, gas) = (e.clone(), gas(deck, material));
-                Arc::new(move |w| e.conserved(w, &gas))
-            }
-            Physics::Solid(s) => {
-                let s = s.clone();
-                Arc::new(move |w| s.conserved(w.rho, w.velocity, w.p))
-            }
-        }
-    }
-}
-
-/// Primitive to conserved state of one material.
-type Converter = Arc<dyn Fn(&Primitive) -> Vec<f64> + Send + Sync>;
-
 /// Everything a run needs from the deck besides numerical parameters.
 pub struct Setup {
     pub geometry: Geometry,
-    pub physics: Physics,
+    /// The module the deck's `physics` section names ([`modules::of`]).
+    pub physics: Box<dyn Module>,
     pub boundaries: Boundaries,
     pub initial: InitialState,
 }
@@ -68,18 +28,7 @@ pub struct Setup {
 /// Builds the setup of a validated deck (whose solid material has been loaded).
 pub fn setup(deck: &Deck) -> Setup {
     let dim = deck.dim();
-    let physics = match &deck.physics {
-        PhysicsDeck::Euler { materials } => {
-            let mats: Vec<StiffenedGas> = materials.values().copied().collect();
-            Physics::Euler(Euler::new(dim, &mats))
-        }
-        PhysicsDeck::Solid { material } => {
-            let MaterialDeck::Inline(m) = material else {
-                panic!("a parsed deck holds its solid material, not a file name");
-            };
-            Physics::Solid(Box::new(Solid::new(dim, (**m).clone())))
-        }
-    };
+    let physics = modules::of(&deck.physics).build(dim);
     let mut cells = [1; 3];
     let mut lo = [0.0; 3];
     let mut hi = [1.0; 3];
@@ -94,10 +43,10 @@ pub fn setup(deck: &Deck) -> Setup {
     let mut boundaries = Boundaries::periodic();
     for d in 0..dim {
         let axis = deck.axis_boundaries(d).expect("validated: every axis has boundaries");
-        boundaries.lo[d] = boundary(deck, &physics, &axis.lo);
-        boundaries.hi[d] = boundary(deck, &physics, &axis.hi);
+        boundaries.lo[d] = boundary(physics.as_ref(), &axis.lo);
+        boundaries.hi[d] = boundary(physics.as_ref(), &axis.hi);
     }
-    let initial = initial_state(deck, &physics, &geometry);
+    let initial = initial_state(deck, physics.as_ref(), &geometry);
     Setup {
         geometry,
         physics,
@@ -106,133 +55,17 @@ pub fn setup(deck: &Deck) -> Setup {
     }
 }
 
-/// The stiffened gas `name` of an Euler deck.
-fn gas(deck: &Deck, name: &str) -> StiffenedGas {
-    match &deck.physics {
-        PhysicsDeck::Euler { materials } => materials[name],
-        PhysicsDeck::Solid { .. } => unreachable!("only Euler decks have gases"),
-    }
+fn conserved(physics: &dyn Module, s: &StateDeck) -> Vec<f64> {
+    physics.converter(&s.material)(&primitive(s))
 }
 
-fn primitive(s: &StateDeck) -> Primitive {
-    let mut velocity = [0.0; 3];
-    velocity[..s.velocity.len()].copy_from_slice(&s.velocity);
-    Primitive {
-        rho: s.density,
-        velocity,
-        p: s.pressure,
-    }
-}
-
-fn conserved(deck: &Deck, physics: &Physics, s: &StateDeck) -> Vec<f64> {
-    physics.converter(deck, &s.material)(&primitive(s))
-}
-
-fn boundary(deck: &Deck, physics: &Physics, bc: &BoundaryDeck) -> BoundaryCondition {
+fn boundary(physics: &dyn Module, bc: &BoundaryDeck) -> BoundaryCondition {
     match bc {
         BoundaryDeck::Outflow => BoundaryCondition::Outflow,
         BoundaryDeck::Reflecting => BoundaryCondition::Reflecting,
         BoundaryDeck::Periodic => BoundaryCondition::Periodic,
-        BoundaryDeck::Inflow(points) => match physics {
-            Physics::Euler(euler) => {
-                let points: Vec<GasInflowPoint> = points
-                    .iter()
-                    .map(|p: &TimedState| GasInflowPoint {
-                        time: p.time,
-                        state: primitive(&p.state),
-                        gas: gas(deck, &p.state.material),
-                        conserved: conserved(deck, physics, &p.state),
-                    })
-                    .collect();
-                let euler = euler.clone();
-                BoundaryCondition::Prescribed(Arc::new(move |t, _x| inflow_at(&euler, &points, t)))
-            }
-            Physics::Solid(solid) => {
-                let points: Vec<InflowPoint> = points
-                    .iter()
-                    .map(|p| InflowPoint {
-                        time: p.time,
-                        state: primitive(&p.state),
-                    })
-                    .collect();
-                let solid = solid.clone();
-                BoundaryCondition::Prescribed(Arc::new(move |t, _x| {
-                    let w = interpolate_primitive(&points, t);
-                    solid.conserved(w.rho, w.velocity, w.p)
-                }))
-            }
-        },
+        BoundaryDeck::Inflow(points) => physics.inflow(points),
     }
-}
-
-/// A solid's inflow state at one time of the list.
-#[derive(Clone, Copy)]
-struct InflowPoint {
-    time: f64,
-    state: Primitive,
-}
-
-/// A gas inflow state at one time of the list: its primitive variables, its material
-/// and its conserved state (used as it is before the first time and after the last).
-struct GasInflowPoint {
-    time: f64,
-    state: Primitive,
-    gas: StiffenedGas,
-    conserved: Vec<f64>,
-}
-
-/// Density, velocity and pressure at time `t`, linear between the listed times and
-/// constant outside them (a solid's inflow: one material, no mixture to interpolate).
-fn interpolate_primitive(points: &[InflowPoint], t: f64) -> Primitive {
-    let n = points.partition_point(|p| p.time <= t);
-    if n == 0 {
-        return points[0].state;
-    }
-    if n == points.len() {
-        return points[n - 1].state;
-    }
-    let (InflowPoint { time: ta, state: a }, InflowPoint { time: tb, state: b }) = (points[n - 1], points[n]);
-    let s = (t - ta) / (tb - ta);
-    let mix = |x: f64, y: f64| x + s * (y - x);
-    Primitive {
-        rho: mix(a.rho, b.rho),
-        velocity: [0, 1, 2].map(|d| mix(a.velocity[d], b.velocity[d])),
-        p: mix(a.p, b.p),
-    }
-}
-
-/// The inflow state at time `t`: primitive variables (and material parameters, through
-/// the conserved mixture components) interpolated linearly between the listed times.
-fn inflow_at(physics: &Euler, points: &[GasInflowPoint], t: f64) -> Vec<f64> {
-    let first = &points[0];
-    let last = &points[points.len() - 1];
-    if t <= first.time {
-        return first.conserved.clone();
-    }
-    if t >= last.time {
-        return last.conserved.clone();
-    }
-    let n = points
-        .iter()
-        .position(|p| p.time > t)
-        .expect("t lies before the last point");
-    let (a, b) = (&points[n - 1], &points[n]);
-    let s = (t - a.time) / (b.time - a.time);
-    let mix = |x: f64, y: f64| x + s * (y - x);
-    let mut velocity = [0.0; 3];
-    for (d, v) in velocity.iter_mut().enumerate() {
-        *v = mix(a.state.velocity[d], b.state.velocity[d]);
-    }
-    let w = Primitive {
-        rho: mix(a.state.rho, b.state.rho),
-        velocity,
-        p: mix(a.state.p, b.state.p),
-    };
-    let gas = StiffenedGas {
-        gamma: 1.0 + 1.0 / mix(a.gas.alpha(), b.gas.alpha()),
-        p_inf: mix(a.gas.p_inf, b.gas.p_inf),
-    };
-    physics.conserved(&w, &gas)
 }
 
 fn inside(shape: &ShapeDeck, x: [f64; 3], dim: usize) -> bool {
@@ -245,19 +78,19 @@ fn inside(shape: &ShapeDeck, x: [f64; 3], dim: usize) -> bool {
     }
 }
 
-fn initial_state(deck: &Deck, physics: &Physics, geom: &Geometry) -> InitialState {
+fn initial_state(deck: &Deck, physics: &dyn Module, geom: &Geometry) -> InitialState {
     problem_state(deck, &deck.initial, physics, geom)
 }
 
 /// The initial state `initial` describes (the deck's, or the one a perturbation wraps).
-fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &Physics, geom: &Geometry) -> InitialState {
+fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &dyn Module, geom: &Geometry) -> InitialState {
     let dim = deck.dim();
     match initial.clone() {
         InitialDeck::Regions { background, regions } => {
-            let bg = conserved(deck, physics, &background);
+            let bg = conserved(physics, &background);
             let painted: Vec<(ShapeDeck, Vec<f64>)> = regions
                 .iter()
-                .map(|r| (r.shape.clone(), conserved(deck, physics, &r.state)))
+                .map(|r| (r.shape.clone(), conserved(physics, &r.state)))
                 .collect();
             Arc::new(move |x| {
                 painted
@@ -274,7 +107,7 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &Physics, geom: &G
             wave_numbers,
             profile,
         } => {
-            let to_conserved = physics.converter(deck, &base.material);
+            let to_conserved = physics.converter(&base.material);
             let w0 = primitive(&base);
             // Along an axis the phase is computed as it always was, so that decks written
             // before `wave_numbers` existed give the same numbers bit for bit.
@@ -295,14 +128,11 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &Physics, geom: &G
             })
         }
         InitialDeck::IsentropicVortex { base, center, strength } => {
-            let to_conserved = physics.converter(deck, &base.material);
-            let vortex = Vortex::new(
-                geom,
-                &center,
-                strength,
-                gas(deck, &base.material).gamma,
-                primitive(&base),
-            );
+            let to_conserved = physics.converter(&base.material);
+            let section = modules::of(&deck.physics);
+            let gases = section.gases().expect("validated: a vortex is a problem of gases");
+            let gamma = gases[&base.material].gamma;
+            let vortex = Vortex::new(geom, &center, strength, gamma, primitive(&base));
             Arc::new(move |x| to_conserved(&vortex.at(x)))
         }
         InitialDeck::ShearLayer {
@@ -313,7 +143,7 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &Physics, geom: &G
             thickness,
             perturbation,
         } => {
-            let to_conserved = physics.converter(deck, &inner.material);
+            let to_conserved = physics.converter(&inner.material);
             let (wi, wo) = (primitive(&inner), primitive(&outer));
             let (ylo, ly) = (geom.prob_lo[1], geom.prob_hi[1] - geom.prob_lo[1]);
             let (xlo, lx) = (geom.prob_lo[0], geom.prob_hi[0] - geom.prob_lo[0]);
@@ -336,7 +166,7 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &Physics, geom: &G
             wave_numbers,
             velocity,
         } => {
-            let to_conserved = physics.converter(deck, &base.material);
+            let to_conserved = physics.converter(&base.material);
             let w0 = primitive(&base);
             let phase = PlanePhase::new(geom, &wave_numbers);
             Arc::new(move |x| {

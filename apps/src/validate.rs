@@ -1,11 +1,14 @@
-//! Physical and structural checks of a parsed deck. Each refusal names the field by its
-//! dotted path and says why, so the user can fix the deck without reading code.
+//! Physical and structural checks of a parsed deck, all of them: the sections here, the
+//! physics section and the states' materials by the module the deck names
+//! ([`modules::ModuleDeck`]), and the refinement criteria against the fields and
+//! criteria of the built module. Each refusal names the field by its dotted path and
+//! says why, so the user can fix the deck without reading code.
 //!
 //! Comparisons are written `!(x > 0.0)` on purpose: they also refuse NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::deck::{BoundaryDeck, Deck, InitialDeck, MaterialDeck, PhysicsDeck, ShapeDeck, StateDeck};
-use physics::materials::eos::Eos;
+use crate::deck::{BoundaryDeck, Deck, InitialDeck, ShapeDeck, StateDeck};
+use crate::modules;
 
 /// Why a deck is refused: the dotted path of the field and the reason.
 #[derive(Clone, Debug, PartialEq)]
@@ -14,14 +17,16 @@ pub struct Refusal {
     pub reason: String,
 }
 
-fn refuse<T>(field: impl Into<String>, reason: impl Into<String>) -> Result<T, Refusal> {
+pub(crate) fn refuse<T>(field: impl Into<String>, reason: impl Into<String>) -> Result<T, Refusal> {
     Err(Refusal {
         field: field.into(),
         reason: reason.into(),
     })
 }
 
-/// Checks everything the run relies on; the first problem found is returned.
+/// Checks everything the run relies on but the refinement criteria
+/// ([`validate_criteria`], which needs a valid physics section); the first problem found
+/// is returned.
 pub fn validate(deck: &Deck) -> Result<(), Refusal> {
     let dim = deck.dim();
     let g = &deck.geometry;
@@ -74,7 +79,7 @@ pub fn validate(deck: &Deck) -> Result<(), Refusal> {
             return refuse("time.fixed_dt", "must be positive and finite");
         }
     }
-    validate_physics(&deck.physics)?;
+    modules::of(&deck.physics).validate()?;
     validate_initial(deck, dim)?;
     let o = &deck.output;
     if o.plot_every_steps == Some(0) {
@@ -102,32 +107,6 @@ pub fn validate(deck: &Deck) -> Result<(), Refusal> {
         }
     }
     Ok(())
-}
-
-fn validate_physics(physics: &PhysicsDeck) -> Result<(), Refusal> {
-    match physics {
-        PhysicsDeck::Euler { materials } => {
-            if materials.is_empty() {
-                return refuse("physics.materials", "lists no material");
-            }
-            for (name, m) in materials {
-                if !(m.gamma > 1.0 && m.gamma.is_finite()) {
-                    return refuse(format!("physics.materials.{name}.gamma"), "must be greater than 1");
-                }
-                if !(m.p_inf >= 0.0 && m.p_inf.is_finite()) {
-                    return refuse(format!("physics.materials.{name}.p_inf"), "must be zero or positive");
-                }
-            }
-            Ok(())
-        }
-        PhysicsDeck::Solid { material } => match material {
-            MaterialDeck::Inline(m) => m.validate().map_err(|e| Refusal {
-                field: format!("physics.material.{}", e.field),
-                reason: e.reason,
-            }),
-            MaterialDeck::File(name) => refuse("physics.material", format!("`{name}` has not been loaded")),
-        },
-    }
 }
 
 fn validate_refinement(deck: &Deck) -> Result<(), Refusal> {
@@ -281,11 +260,12 @@ fn validate_initial(deck: &Deck, dim: usize) -> Result<(), Refusal> {
             if dim != 2 {
                 return refuse("initial", "IsentropicVortex is a 2-D problem");
             }
-            let PhysicsDeck::Euler { materials } = &deck.physics else {
+            let section = modules::of(&deck.physics);
+            let Some(gases) = section.gases() else {
                 return refuse("initial", "IsentropicVortex is a problem of Euler physics");
             };
             validate_state(deck, dim, base, "initial.base")?;
-            let gas = &materials[&base.material];
+            let gas = &gases[&base.material];
             if gas.p_inf != 0.0 {
                 return refuse(
                     "initial.base.material",
@@ -389,54 +369,34 @@ fn validate_state(deck: &Deck, dim: usize, s: &StateDeck, field: &str) -> Result
     if s.velocity.iter().any(|v| !v.is_finite()) {
         return refuse(format!("{field}.velocity"), "must be finite");
     }
-    match &deck.physics {
-        PhysicsDeck::Euler { materials } => {
-            let Some(m) = materials.get(&s.material) else {
-                let known: Vec<&String> = materials.keys().collect();
-                return refuse(
-                    format!("{field}.material"),
-                    format!("`{}` is not among physics.materials {known:?}", s.material),
-                );
-            };
-            if !(s.pressure + m.p_inf > 0.0 && s.pressure.is_finite()) {
-                let why = if m.p_inf == 0.0 {
-                    format!("is {}; pressure must be positive", s.pressure)
-                } else {
-                    format!(
-                        "is {}; it must exceed -p_inf = {} of `{}`",
-                        s.pressure, -m.p_inf, s.material
-                    )
-                };
-                return refuse(format!("{field}.pressure"), why);
-            }
+    modules::of(&deck.physics).validate_state(s, field)
+}
+
+/// Checks that every criterion reads fields and physics criteria the deck's module has
+/// (it builds the module, which is cheap, but not the setup); a refusal names the
+/// criterion's field path and says why. The deck's other sections must be valid.
+pub fn validate_criteria(deck: &Deck) -> Result<(), Refusal> {
+    let module = modules::of(&deck.physics).build(deck.dim());
+    let fields = module.module().plot_fields();
+    let known = module.module().criteria();
+    for (index, c) in deck.amr.criteria.iter().enumerate() {
+        let error = |reason: String| Refusal {
+            field: format!("amr.criteria.{index}.criterion"),
+            reason: format!("(`{}`): {reason}", c.name),
+        };
+        if let Some(f) = c
+            .criterion
+            .fields()
+            .into_iter()
+            .find(|f| !fields.iter().any(|x| x == f))
+        {
+            return Err(error(format!("no field `{f}`; the fields are {}", fields.join(", "))));
         }
-        PhysicsDeck::Solid { material } => {
-            let MaterialDeck::Inline(m) = material else {
-                return refuse("physics.material", "has not been loaded");
-            };
-            if s.material != m.name {
-                return refuse(
-                    format!("{field}.material"),
-                    format!(
-                        "`{}` is not the solid's material, whose name is `{}`",
-                        s.material, m.name
-                    ),
-                );
-            }
-            // The state must be one the solver can start from: a finite energy and a
-            // positive squared longitudinal sound speed.
-            let e = m.eos.energy(s.density, s.pressure);
-            let c2 = m.eos.sound_speed_squared(s.density, e);
-            let g = m.strength.as_ref().map_or(0.0, |st| st.shear_modulus_at(s.pressure));
-            if !(s.pressure.is_finite() && e.is_finite() && c2 + 4.0 * g / (3.0 * s.density) > 0.0) {
-                return refuse(
-                    format!("{field}.pressure"),
-                    format!(
-                        "is {}; `{}` has no sound speed at this density and pressure (tension beyond its limit)",
-                        s.pressure, m.name
-                    ),
-                );
-            }
+        c.criterion.check_dimension(deck.geometry.cells.len()).map_err(error)?;
+        if let Some(n) = c.criterion.physics_names().into_iter().find(|n| !known.contains(n)) {
+            return Err(error(format!(
+                "the physics module has no criterion `{n}`; it has {known:?}"
+            )));
         }
     }
     Ok(())

@@ -1,8 +1,10 @@
-//! Reading a deck: `KEY=VALUE` overrides, parsing, the material file, validation.
+//! Reading a deck: `KEY=VALUE` overrides, parsing, the files the physics section names
+//! (a solid's material), validation.
 
-use super::{Deck, MaterialDeck, PhysicsDeck};
+use super::Deck;
 use crate::overrides::apply_override;
 use crate::ron_text::field_line;
+use crate::validate::{validate, validate_criteria, Refusal};
 use std::path::{Path, PathBuf};
 
 /// Why a deck was refused.
@@ -41,6 +43,7 @@ pub fn load_deck(path: &Path, overrides: &[String]) -> Result<(Deck, String), De
 
 /// Like [`load_deck`] on text already in memory (`path` names it in messages).
 pub fn parse_deck(text: &str, path: &Path, overrides: &[String]) -> Result<(Deck, String), DeckError> {
+    let file_text = text;
     let mut text = text.to_string();
     parse_text(&text).map_err(|e| syntax_error(path, &e))?;
     for item in overrides {
@@ -68,30 +71,25 @@ pub fn parse_deck(text: &str, path: &Path, overrides: &[String]) -> Result<(Deck
         };
     }
     let mut deck = parse_text(&text).map_err(|e| syntax_error(path, &e))?;
-    let invalid = |field: String, reason: String| DeckError::Invalid {
+    // A refusal's line is where the deck text after overrides writes the field; a
+    // criterion's is looked up in the deck file itself (none when the file has no
+    // criterion at that index), as it was when the driver checked criteria.
+    let invalid = |text: &str, Refusal { field, reason }: Refusal| DeckError::Invalid {
         path: path.to_path_buf(),
-        line: field_line(&text, &field),
+        line: field_line(text, &field),
         field,
         reason,
     };
-    resolve_material(&mut deck).map_err(|reason| invalid("physics.material".into(), reason))?;
-    crate::validate::validate(&deck).map_err(|r| invalid(r.field, r.reason))?;
+    let loaded = crate::modules::of(&deck.physics).loaded();
+    if let Some(physics) = loaded.map_err(|r| invalid(&text, r))? {
+        deck.physics = physics;
+    }
+    validate(&deck).map_err(|r| invalid(&text, r))?;
+    validate_criteria(&deck).map_err(|r| invalid(file_text, r))?;
     let resolved = ron_options()
         .to_string_pretty(&deck, ron::ser::PrettyConfig::default())
         .expect("a parsed deck serialises");
     Ok((deck, resolved))
-}
-
-/// Replaces a solid's material file by the material it holds (see [`MaterialDeck`]);
-/// the error names the material file, line and field.
-fn resolve_material(deck: &mut Deck) -> Result<(), String> {
-    if let PhysicsDeck::Solid { material } = &mut deck.physics {
-        if let MaterialDeck::File(name) = material {
-            let loaded = crate::materials_cli::find_material(name)?;
-            *material = MaterialDeck::Inline(Box::new(loaded));
-        }
-    }
-    Ok(())
 }
 
 /// Decks may write an optional value bare (`fixed_dt: 1e-3`) or as `Some(1e-3)`.

@@ -10,7 +10,6 @@
 
 use amr::tagging::NamedCriterion;
 use physics::euler::eos::StiffenedGas;
-use physics::materials::Material;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -20,6 +19,7 @@ mod load;
 #[cfg(test)]
 mod tests;
 
+pub use crate::modules::MaterialDeck;
 pub use initial::{InitialDeck, RegionDeck, ShapeDeck, WaveProfile};
 pub use load::{load_deck, parse_deck, DeckError};
 
@@ -239,47 +239,6 @@ pub enum PhysicsDeck {
     /// Elastoplastic solid dynamics of one material (`physics::solid`). States name
     /// the material by its `name`.
     Solid { material: MaterialDeck },
-}
-
-/// The material of a solid: `"copper"` or `"path/to/file.ron"` (a material file, or
-/// the name of one in `inputs/materials/` or `$AMR_MATERIALS`), or the parameters
-/// themselves, `(name: "cu", eos: MieGruneisen((rho0: 8930.0, ...)), ...)` (the
-/// material-file schema, with newtype variants in double parentheses). Loading a deck
-/// replaces a file by its contents, so the resolved deck (and a checkpoint) records
-/// the parameters the run used.
-#[derive(Clone, Debug, PartialEq)]
-pub enum MaterialDeck {
-    File(String),
-    Inline(Box<Material>),
-}
-
-impl Serialize for MaterialDeck {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        match self {
-            MaterialDeck::File(name) => serializer.serialize_str(name),
-            MaterialDeck::Inline(material) => material.serialize(serializer),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for MaterialDeck {
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct Either;
-        impl<'de> serde::de::Visitor<'de> for Either {
-            type Value = MaterialDeck;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a material file name in quotes, or a material's parameters `(name: ..., eos: ...)`")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<MaterialDeck, E> {
-                Ok(MaterialDeck::File(v.to_string()))
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<MaterialDeck, A::Error> {
-                let material = Material::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
-                Ok(MaterialDeck::Inline(Box::new(material)))
-            }
-        }
-        deserializer.deserialize_any(Either)
-    }
 }
 
 /// A primitive state of one material.

@@ -5,10 +5,10 @@
 
 use crate::deck::{load_deck, AmrDeck, Deck, DeckError};
 use crate::failure::{exit_code, panic_message, PanicInjector};
-use crate::problems::{initialize, setup, InitialState, Physics, Setup};
+use crate::modules::Module;
+use crate::problems::{initialize, setup, InitialState, Setup};
 use crate::progress::Progress;
 use crate::summary::RunSummary;
-use crate::validate::Refusal;
 use amr::boundary::Boundaries;
 use amr::cluster::RegridParams;
 use amr::comm::Comm;
@@ -111,7 +111,8 @@ pub enum RunError {
 pub struct RunOutcome {
     pub deck: Deck,
     pub summary: RunSummary,
-    pub physics: Physics,
+    /// The module the deck named ([`crate::modules`]).
+    pub physics: Box<dyn Module>,
     /// The final state, one level per entry (level 0 first).
     pub levels: Vec<Level>,
     /// With `record_integrals`: integrals of every component over the composite grid
@@ -130,19 +131,6 @@ impl RunOutcome {
 /// Loads the deck at `path` and runs it.
 pub fn run_file(path: &Path, options: &RunOptions) -> Result<RunOutcome, RunError> {
     let (deck, resolved) = load_deck(path, &options.overrides).map_err(Box::new)?;
-    let physics = setup(&deck).physics;
-    check_criteria(&deck, physics.module()).map_err(|Refusal { field, reason }| {
-        // The line in the deck file, unless the criteria came from an override.
-        let line = std::fs::read_to_string(path)
-            .ok()
-            .and_then(|text| crate::ron_text::field_line(&text, &field));
-        RunError::Deck(Box::new(DeckError::Invalid {
-            path: path.to_path_buf(),
-            line,
-            field,
-            reason,
-        }))
-    })?;
     run_deck(deck, &resolved, options)
 }
 
@@ -151,34 +139,6 @@ fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
         path: path.to_path_buf(),
         source,
     }
-}
-
-/// Checks that every criterion reads fields and physics criteria the module has; a
-/// refusal names the criterion's field path and says why.
-fn check_criteria(deck: &Deck, physics: &dyn PhysicsModule) -> Result<(), Refusal> {
-    let fields = physics.plot_fields();
-    let known = physics.criteria();
-    for (index, c) in deck.amr.criteria.iter().enumerate() {
-        let error = |reason: String| Refusal {
-            field: format!("amr.criteria.{index}.criterion"),
-            reason: format!("(`{}`): {reason}", c.name),
-        };
-        if let Some(f) = c
-            .criterion
-            .fields()
-            .into_iter()
-            .find(|f| !fields.iter().any(|x| x == f))
-        {
-            return Err(error(format!("no field `{f}`; the fields are {}", fields.join(", "))));
-        }
-        c.criterion.check_dimension(deck.geometry.cells.len()).map_err(error)?;
-        if let Some(n) = c.criterion.physics_names().into_iter().find(|n| !known.contains(n)) {
-            return Err(error(format!(
-                "the physics module has no criterion `{n}`; it has {known:?}"
-            )));
-        }
-    }
-    Ok(())
 }
 
 /// Runs a parsed, validated deck; `resolved` is its text as written into the outputs.

@@ -1,0 +1,94 @@
+//! The physics modules the program runs, one file each: what the deck's `physics`
+//! section of a module means to the program. The rest of `apps` (validation, problem
+//! setups, the driver) asks these traits and never which module a deck names.
+//!
+//! A module comes in two stages. [`ModuleDeck`] is its deck section as parsed, before
+//! anything is built: the files it names are loaded, its parameters and the states of
+//! the deck are checked against it, and only then is it built. [`Module`] is the built
+//! module a run steps: the framework's [`PhysicsModule`] and the conversions a problem
+//! setup needs (primitive states of a material to conserved states, inflow boundaries).
+//!
+//! Adding a module: write `modules/NAME.rs` with a `ModuleDeck` (usually a borrow of the
+//! deck section) and a `Module` (the physics crate's type, or it with the deck's
+//! parameters), add the deck variant to [`PhysicsDeck`] (serde needs the enum), and
+//! one arm to [`of`]. Validation, setups and the driver need no change.
+
+use crate::deck::{PhysicsDeck, StateDeck, TimedState};
+use crate::validate::Refusal;
+use amr::boundary::BoundaryCondition;
+use amr::physics::PhysicsModule;
+use physics::euler::eos::StiffenedGas;
+use physics::euler::Primitive;
+use std::any::Any;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+mod euler;
+mod solid;
+
+pub use solid::MaterialDeck;
+
+/// The module the deck's `physics` section names: the one place that lists the modules.
+pub fn of(physics: &PhysicsDeck) -> Box<dyn ModuleDeck + '_> {
+    match physics {
+        PhysicsDeck::Euler { materials } => Box::new(euler::EulerDeck(materials)),
+        PhysicsDeck::Solid { material } => Box::new(solid::SolidDeck(material)),
+    }
+}
+
+/// A module's deck section, before the module is built.
+pub trait ModuleDeck {
+    /// The section with the files it names replaced by their contents, so that the
+    /// resolved deck (and a checkpoint) records the parameters the run used; `None` when
+    /// it names no file. The refusal names the field and the file's problem.
+    fn loaded(&self) -> Result<Option<PhysicsDeck>, Refusal> {
+        Ok(None)
+    }
+
+    /// Refuses parameters the module cannot run with, by their path from `physics`.
+    fn validate(&self) -> Result<(), Refusal>;
+
+    /// Refuses a state of the deck (`field` is its path) that the module cannot start
+    /// from: its material and pressure. Density and velocity are checked by the caller,
+    /// the same for every module.
+    fn validate_state(&self, state: &StateDeck, field: &str) -> Result<(), Refusal>;
+
+    /// The stiffened gases of a module whose materials are gases, by name (a problem set
+    /// up for a gas, the isentropic vortex, needs their gamma); `None` for other modules.
+    fn gases(&self) -> Option<&BTreeMap<String, StiffenedGas>> {
+        None
+    }
+
+    /// The module of a validated section in `dim` dimensions. Cheap (no data): validation
+    /// builds one to read its plot fields and criteria, the run another.
+    fn build(&self, dim: usize) -> Box<dyn Module>;
+}
+
+/// A built module, as problem setups and the run use it. `Any`, so that a module's file
+/// can offer its own type back (`solid()`) to tests that read its parameters.
+pub trait Module: Any + Send + Sync {
+    /// The module as the framework steps it.
+    fn module(&self) -> &dyn PhysicsModule;
+
+    /// The map from primitive states of material `material` (a validated name) to
+    /// conserved states.
+    fn converter(&self, material: &str) -> Converter;
+
+    /// The boundary condition of an `Inflow` face: the listed states (validated),
+    /// interpolated in time as the module's variables require.
+    fn inflow(&self, points: &[TimedState]) -> BoundaryCondition;
+}
+
+/// Primitive to conserved state of one material.
+pub type Converter = Arc<dyn Fn(&Primitive) -> Vec<f64> + Send + Sync>;
+
+/// The primitive variables of a deck's state, the input of every [`Converter`].
+pub fn primitive(s: &StateDeck) -> Primitive {
+    let mut velocity = [0.0; 3];
+    velocity[..s.velocity.len()].copy_from_slice(&s.velocity);
+    Primitive {
+        rho: s.density,
+        velocity,
+        p: s.pressure,
+    }
+}

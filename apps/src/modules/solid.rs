@@ -1,0 +1,187 @@
+//! Elastoplastic solids (`physics::solid`) in the program: `physics: Solid(material:
+//! "copper")`, one material of the library per run, named by file or given inline.
+//!
+//! Comparisons are written `!(x > 0.0)` on purpose: they also refuse NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::{primitive, Converter, Module, ModuleDeck};
+use crate::deck::{PhysicsDeck, StateDeck, TimedState};
+use crate::validate::{refuse, Refusal};
+use amr::boundary::BoundaryCondition;
+use amr::physics::PhysicsModule;
+use physics::euler::Primitive;
+use physics::materials::eos::Eos;
+use physics::materials::Material;
+use physics::solid::Solid;
+use serde::{Deserialize, Serialize};
+use std::any::Any;
+use std::sync::Arc;
+
+/// The material of a solid: `"copper"` or `"path/to/file.ron"` (a material file, or
+/// the name of one in `inputs/materials/` or `$AMR_MATERIALS`), or the parameters
+/// themselves, `(name: "cu", eos: MieGruneisen((rho0: 8930.0, ...)), ...)` (the
+/// material-file schema, with newtype variants in double parentheses). Loading a deck
+/// replaces a file by its contents, so the resolved deck (and a checkpoint) records
+/// the parameters the run used.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MaterialDeck {
+    File(String),
+    Inline(Box<Material>),
+}
+
+impl Serialize for MaterialDeck {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            MaterialDeck::File(name) => serializer.serialize_str(name),
+            MaterialDeck::Inline(material) => material.serialize(serializer),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for MaterialDeck {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Either;
+        impl<'de> serde::de::Visitor<'de> for Either {
+            type Value = MaterialDeck;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a material file name in quotes, or a material's parameters `(name: ..., eos: ...)`")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<MaterialDeck, E> {
+                Ok(MaterialDeck::File(v.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<MaterialDeck, A::Error> {
+                let material = Material::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                Ok(MaterialDeck::Inline(Box::new(material)))
+            }
+        }
+        deserializer.deserialize_any(Either)
+    }
+}
+
+/// The deck's `Solid` section: its material.
+pub struct SolidDeck<'a>(pub &'a MaterialDeck);
+
+impl ModuleDeck for SolidDeck<'_> {
+    /// A material file is replaced by the material it holds (see [`MaterialDeck`]); the
+    /// error names the material file, line and field.
+    fn loaded(&self) -> Result<Option<PhysicsDeck>, Refusal> {
+        let MaterialDeck::File(name) = self.0 else {
+            return Ok(None);
+        };
+        let material = crate::materials_cli::find_material(name).map_err(|reason| Refusal {
+            field: "physics.material".into(),
+            reason,
+        })?;
+        Ok(Some(PhysicsDeck::Solid {
+            material: MaterialDeck::Inline(Box::new(material)),
+        }))
+    }
+
+    fn validate(&self) -> Result<(), Refusal> {
+        match self.0 {
+            MaterialDeck::Inline(m) => m.validate().map_err(|e| Refusal {
+                field: format!("physics.material.{}", e.field),
+                reason: e.reason,
+            }),
+            MaterialDeck::File(name) => refuse("physics.material", format!("`{name}` has not been loaded")),
+        }
+    }
+
+    fn validate_state(&self, s: &StateDeck, field: &str) -> Result<(), Refusal> {
+        let MaterialDeck::Inline(m) = self.0 else {
+            return refuse("physics.material", "has not been loaded");
+        };
+        if s.material != m.name {
+            return refuse(
+                format!("{field}.material"),
+                format!(
+                    "`{}` is not the solid's material, whose name is `{}`",
+                    s.material, m.name
+                ),
+            );
+        }
+        // The state must be one the solver can start from: a finite energy and a
+        // positive squared longitudinal sound speed.
+        let e = m.eos.energy(s.density, s.pressure);
+        let c2 = m.eos.sound_speed_squared(s.density, e);
+        let g = m.strength.as_ref().map_or(0.0, |st| st.shear_modulus_at(s.pressure));
+        if !(s.pressure.is_finite() && e.is_finite() && c2 + 4.0 * g / (3.0 * s.density) > 0.0) {
+            return refuse(
+                format!("{field}.pressure"),
+                format!(
+                    "is {}; `{}` has no sound speed at this density and pressure (tension beyond its limit)",
+                    s.pressure, m.name
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    fn build(&self, dim: usize) -> Box<dyn Module> {
+        let MaterialDeck::Inline(m) = self.0 else {
+            panic!("a parsed deck holds its solid material, not a file name");
+        };
+        Box::new(Solid::new(dim, (**m).clone()))
+    }
+}
+
+/// The solid has one material: every state converts the same way.
+impl Module for Solid {
+    fn module(&self) -> &dyn PhysicsModule {
+        self
+    }
+
+    fn converter(&self, _material: &str) -> Converter {
+        let s = self.clone();
+        Arc::new(move |w| s.conserved(w.rho, w.velocity, w.p))
+    }
+
+    fn inflow(&self, points: &[TimedState]) -> BoundaryCondition {
+        let points: Vec<InflowPoint> = points
+            .iter()
+            .map(|p| InflowPoint {
+                time: p.time,
+                state: primitive(&p.state),
+            })
+            .collect();
+        let solid = self.clone();
+        BoundaryCondition::Prescribed(Arc::new(move |t, _x| {
+            let w = interpolate_primitive(&points, t);
+            solid.conserved(w.rho, w.velocity, w.p)
+        }))
+    }
+}
+
+impl dyn Module {
+    /// The solid module, if the deck runs one (tests read its material).
+    pub fn solid(&self) -> Option<&Solid> {
+        (self as &dyn Any).downcast_ref()
+    }
+}
+
+/// A solid's inflow state at one time of the list.
+#[derive(Clone, Copy)]
+struct InflowPoint {
+    time: f64,
+    state: Primitive,
+}
+
+/// Density, velocity and pressure at time `t`, linear between the listed times and
+/// constant outside them (a solid's inflow: one material, no mixture to interpolate).
+fn interpolate_primitive(points: &[InflowPoint], t: f64) -> Primitive {
+    let n = points.partition_point(|p| p.time <= t);
+    if n == 0 {
+        return points[0].state;
+    }
+    if n == points.len() {
+        return points[n - 1].state;
+    }
+    let (InflowPoint { time: ta, state: a }, InflowPoint { time: tb, state: b }) = (points[n - 1], points[n]);
+    let s = (t - ta) / (tb - ta);
+    let mix = |x: f64, y: f64| x + s * (y - x);
+    Primitive {
+        rho: mix(a.rho, b.rho),
+        velocity: [0, 1, 2].map(|d| mix(a.velocity[d], b.velocity[d])),
+        p: mix(a.p, b.p),
+    }
+}
