@@ -11,7 +11,8 @@
 //! Adding a module: write `modules/NAME.rs` with a `ModuleDeck` (usually a borrow of the
 //! deck section) and a `Module` (the physics crate's type, or it with the deck's
 //! parameters), add the deck variant to [`PhysicsDeck`] (serde needs the enum), and
-//! one arm to [`of`]. Validation, setups and the driver need no change.
+//! here its `mod` line and one arm of [`of`]. Validation, setups and the driver need no
+//! change.
 
 use crate::deck::{PhysicsDeck, StateDeck, TimedState};
 use crate::validate::Refusal;
