@@ -132,6 +132,34 @@ pub trait PhysicsModule: Send + Sync {
     /// The largest stable time step on this patch at a CFL number of one.
     fn max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64;
 
+    /// The diffusion (parabolic) part of the time derivative, kept out of `rhs` so that
+    /// its stability limit does not set the step: the framework integrates it once per
+    /// step of a level, after the RK stages and the split step, with RKL2
+    /// super-time-stepping (see [`crate::integrator::super_step`]) in as many stages as
+    /// [`PhysicsModule::diffusion_max_dt`] needs. Like `rhs`: the derivative on the
+    /// valid cells of `state` (ghost cells filled) at time `t`, and the face fluxes
+    /// used in the components' slots, which the framework refluxes. Default: none.
+    fn diffusion_rhs(
+        &self,
+        state: &Patch,
+        geom: &PatchGeometry,
+        t: f64,
+        rhs: &mut Array4<f64>,
+        fluxes: &mut FaceFluxes,
+    ) {
+        let _ = (state, geom, t, fluxes);
+        rhs.fill(0.0);
+    }
+
+    /// The largest stable forward-Euler step of `diffusion_rhs` on this patch (for
+    /// conduction with diffusivity `D`, `1 / (2 D sum_d 1/dx_d^2)`); infinite, the
+    /// default, where there is no diffusion. A level whose limit is infinite everywhere
+    /// takes no diffusion stages.
+    fn diffusion_max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64 {
+        let _ = (state, geom);
+        f64::INFINITY
+    }
+
     /// The first valid cell whose state is not physical, if any.
     fn check_state(&self, state: &Patch) -> Result<(), BadCell>;
 

@@ -8,82 +8,15 @@
 
 mod support;
 
-use amr::boundary::Boundaries;
-use amr::cluster::RegridParams;
-use amr::comm::Comm;
-use amr::hierarchy::{Hierarchy, HierarchyError, RefinementParams};
-use amr::level::Level;
-use amr::tagging::{Criterion, NamedCriterion};
-use amr::{Geometry, IntVect};
+use amr::hierarchy::{Hierarchy, HierarchyError};
+use amr::IntVect;
 use std::collections::{HashMap, VecDeque};
 use support::advection::{Advection, CLOCK, DECAY, FAR, HOPS, PHI, REFLUXED};
+use support::{hierarchy_with, run_to};
 
-/// A 2-D periodic unit square of 32 x 32 cells, refined twice (ratio 2) around the level
-/// set's circle of radius 0.2, regridded every 2 steps.
+/// The hierarchy of `hierarchy_with`, in patches of 16 cells, regridded every 2 steps.
 fn hierarchy(module: &Advection, subcycling: bool) -> Hierarchy<'_> {
     hierarchy_with(module, subcycling, 2, 2, 16)
-}
-
-/// The hierarchy of [`hierarchy`] refined at most `max_level` times, regridded every
-/// `regrid_int` steps, in patches of at most `max_grid_size` cells a side.
-fn hierarchy_with(
-    module: &Advection,
-    subcycling: bool,
-    max_level: usize,
-    regrid_int: u64,
-    max_grid_size: i64,
-) -> Hierarchy<'_> {
-    let geom = Geometry::new(2, [32, 32, 1], [0.0; 3], [1.0, 1.0, 1.0], [true, true, false]);
-    let params = RefinementParams {
-        max_level,
-        ref_ratios: vec![2, 2],
-        regrid_int,
-        regrid: RegridParams {
-            max_grid_size,
-            blocking_factor: 4,
-            ..RegridParams::default()
-        },
-        max_grid_size,
-        subcycling,
-        // The band |phi| < 0.05 around the zero level set.
-        criteria: vec![NamedCriterion {
-            name: "interface".into(),
-            criterion: Criterion::All(vec![
-                Criterion::Above {
-                    field: "phi".into(),
-                    value: -0.05,
-                },
-                Criterion::Below {
-                    field: "phi".into(),
-                    value: 0.05,
-                },
-            ]),
-            levels: None,
-        }],
-        interpolation: None,
-    };
-    let init = |level: &mut Level| {
-        let geom = level.geom.clone();
-        for p in &mut level.patches {
-            for q in p.valid.cells() {
-                let x = geom.cell_center(q);
-                let r = ((x[0] - 0.5).powi(2) + (x[1] - 0.5).powi(2)).sqrt();
-                p.set(PHI, q, r - 0.2);
-                p.set(CLOCK, q, 0.0);
-                p.set(DECAY, q, 1.0);
-            }
-        }
-    };
-    Hierarchy::new(geom, params, module, Boundaries::periodic(), Comm::single(), &init).unwrap()
-}
-
-/// Steps `h` to `t_end` with level-0 steps of at most `dt`, the last one shortened.
-fn run_to(h: &mut Hierarchy, t_end: f64, dt: f64) -> Result<(), HierarchyError> {
-    while h.time() < t_end {
-        let t = (h.time() + dt).min(t_end);
-        h.step_to(t)?;
-    }
-    Ok(())
 }
 
 /// The largest deviation of component `c` from `want` over every valid cell of every

@@ -22,7 +22,10 @@
 //!   level's cells, so the prolonged cells (ghost cells at coarse-fine faces, new
 //!   cells at a regrid) get `FAR`, an upper bound the passes lower; the counts of a
 //!   fine level are then exact right up to its edge;
-//! - `after_reflux`: `refluxed` counts how often refluxing has changed each cell.
+//! - `after_reflux`: `refluxed` counts how often refluxing has changed each cell;
+//! - `diffusion_rhs` and `diffusion_max_dt`: `heat` diffuses with a constant
+//!   diffusivity (the 3-point Laplacian per axis, as face fluxes the framework
+//!   refluxes), integrated by RKL2 super-time-stepping at the advection's step.
 //!
 //! The framework knows nothing of these equations beyond the component list.
 
@@ -39,6 +42,7 @@ pub const CLOCK: usize = 1;
 pub const DECAY: usize = 2;
 pub const HOPS: usize = 3;
 pub const REFLUXED: usize = 4;
+pub const HEAT: usize = 5;
 const GHOST: i64 = 1;
 /// The hop count of a cell more than `hop_passes` hops from the circle.
 pub const FAR: f64 = 1e9;
@@ -56,6 +60,8 @@ pub struct Advection {
     /// Hops counted by the level passes (their number is one more: the first sets the
     /// cells inside the circle to zero and the others to `FAR`).
     pub hop_passes: usize,
+    /// Diffusivity of `heat` (0: no diffusion).
+    pub diffusivity: f64,
     /// Whether the hops are counted after each step, and after a regrid.
     pub hops_after_step: bool,
     pub hops_after_regrid: bool,
@@ -70,6 +76,7 @@ impl Advection {
             omega,
             decay_rate,
             fail_after: f64::INFINITY,
+            diffusivity: 0.0,
             hop_passes: 4,
             hops_after_step: true,
             hops_after_regrid: true,
@@ -88,6 +95,11 @@ impl Advection {
                 ComponentInfo {
                     interpolation: Interpolation::PiecewiseConstant,
                     ..ComponentInfo::pointwise_scalar("refluxed")
+                },
+                // Conserved and refluxed; limited apart from `phi`.
+                ComponentInfo {
+                    interpolation: Interpolation::ConservativeLinear { group: 1 },
+                    ..ComponentInfo::conserved_scalar("heat")
                 },
             ],
         }
@@ -125,40 +137,37 @@ impl PhysicsModule for Advection {
     fn rhs(&self, state: &Patch, geom: &PatchGeometry, t: f64, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
         rhs.fill(0.0);
         rhs.index_axis_mut(Axis(0), CLOCK).fill((self.omega * t).cos());
-        let lo = state.valid.lo;
-        for d in 0..self.dim {
+        flux_divergence(state.valid.lo, geom, PHI, fluxes, rhs, |d, below, above| {
             let a = self.velocity[d];
-            let flux = &mut fluxes.axes[d];
-            flux.fill(0.0);
-            // Face [c, k, j, i] of axis d is the low face of cell lo + (i, j, k).
-            let (_, nz, ny, nx) = flux.dim();
-            for k in 0..nz {
-                for j in 0..ny {
-                    for i in 0..nx {
-                        let cell = [lo[0] + i as i64, lo[1] + j as i64, lo[2] + k as i64];
-                        let mut upwind = cell;
-                        if a >= 0.0 {
-                            upwind[d] -= 1;
-                        }
-                        flux[[PHI, k, j, i]] = a * state.get(PHI, upwind);
-                    }
-                }
-            }
-            // The flux through the cell's high face is one face further along d.
-            let mut next = [0; 3];
-            next[2 - d] = 1;
-            let inv_dx = 1.0 / geom.dx[d];
-            let mut phi_rhs = rhs.index_axis_mut(Axis(0), PHI);
-            for ((k, j, i), r) in phi_rhs.indexed_iter_mut() {
-                let high = flux[[PHI, k + next[0], j + next[1], i + next[2]]];
-                *r -= (high - flux[[PHI, k, j, i]]) * inv_dx;
-            }
-        }
+            a * state.get(PHI, if a >= 0.0 { below } else { above })
+        });
     }
 
     fn max_dt(&self, _state: &Patch, geom: &PatchGeometry) -> f64 {
         let rate: f64 = (0..self.dim).map(|d| self.velocity[d].abs() / geom.dx[d]).sum();
         1.0 / rate
+    }
+
+    fn diffusion_rhs(
+        &self,
+        state: &Patch,
+        geom: &PatchGeometry,
+        _t: f64,
+        rhs: &mut Array4<f64>,
+        fluxes: &mut FaceFluxes,
+    ) {
+        rhs.fill(0.0);
+        flux_divergence(state.valid.lo, geom, HEAT, fluxes, rhs, |d, below, above| {
+            -self.diffusivity * (state.get(HEAT, above) - state.get(HEAT, below)) / geom.dx[d]
+        });
+    }
+
+    fn diffusion_max_dt(&self, _state: &Patch, geom: &PatchGeometry) -> f64 {
+        if self.diffusivity == 0.0 {
+            return f64::INFINITY;
+        }
+        let stiffness: f64 = (0..self.dim).map(|d| 1.0 / (geom.dx[d] * geom.dx[d])).sum();
+        1.0 / (2.0 * self.diffusivity * stiffness)
     }
 
     fn split_step(&self, state: &mut Patch, _geom: &PatchGeometry, t: f64, dt: f64) -> Result<(), BadCell> {
@@ -255,6 +264,43 @@ impl PhysicsModule for Advection {
             for c in 0..self.components.len() {
                 out[[c, k, j, i]] = state.get(c, p);
             }
+        }
+    }
+}
+
+/// Writes every face flux of component `c` of the patch whose valid box starts at
+/// `lo` as `flux(axis, cell below the face, cell above it)` (the other slots zero), and
+/// subtracts its divergence from `c`'s `rhs`.
+fn flux_divergence(
+    lo: IntVect,
+    geom: &PatchGeometry,
+    c: usize,
+    fluxes: &mut FaceFluxes,
+    rhs: &mut Array4<f64>,
+    flux: impl Fn(usize, IntVect, IntVect) -> f64,
+) {
+    for d in 0..geom.dim {
+        let faces = &mut fluxes.axes[d];
+        faces.fill(0.0);
+        // Face [c, k, j, i] of axis d is the low face of cell lo + (i, j, k).
+        let (_, nz, ny, nx) = faces.dim();
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let above = [lo[0] + i as i64, lo[1] + j as i64, lo[2] + k as i64];
+                    let mut below = above;
+                    below[d] -= 1;
+                    faces[[c, k, j, i]] = flux(d, below, above);
+                }
+            }
+        }
+        // The flux through the cell's high face is one face further along d.
+        let mut next = [0; 3];
+        next[2 - d] = 1;
+        let inv_dx = 1.0 / geom.dx[d];
+        for ((k, j, i), r) in rhs.index_axis_mut(Axis(0), c).indexed_iter_mut() {
+            let high = faces[[c, k + next[0], j + next[1], i + next[2]]];
+            *r -= (high - faces[[c, k, j, i]]) * inv_dx;
         }
     }
 }

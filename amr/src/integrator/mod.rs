@@ -4,7 +4,10 @@
 //! u = 1/3 u0 + 2/3 (u2 + dt L(u2)), with ghost cells filled before each stage at the
 //! stage's time (t, t + dt, t + dt/2). After each stage's update the physics module's
 //! pointwise correction (`PhysicsModule::correct_state`, e.g. a plastic return) runs on
-//! the patch.
+//! the patch. A module's diffusion operator then takes the same step with RKL2
+//! super-time-stepping ([`super_step`]).
+
+pub mod super_step;
 
 use crate::flux_register::{FinePart, FluxRegister};
 use crate::geometry::IndexBox;
@@ -53,13 +56,18 @@ pub fn patch_geometry(level: &Level) -> PatchGeometry {
 
 /// The stable time step of the level at CFL number one (the minimum over patches).
 pub fn max_dt(level: &Level, physics: &dyn PhysicsModule) -> f64 {
+    level_minimum(level, |p, pg| physics.max_dt(p, pg))
+}
+
+/// The minimum of `f` over the patches of `level` on every rank (collective).
+fn level_minimum(level: &Level, f: impl Fn(&Patch, &PatchGeometry) -> f64 + Sync) -> f64 {
     let pg = patch_geometry(level);
     let local = level
         .patches
         .par_iter()
         .enumerate()
         .filter(|(i, _)| level.is_local(*i))
-        .map(|(_, p)| physics.max_dt(p, &pg))
+        .map(|(_, p)| f(p, &pg))
         .reduce(|| f64::INFINITY, f64::min);
     level.comm.min(local)
 }
@@ -96,17 +104,31 @@ pub const STAGE_WEIGHTS: [f64; 3] = [1.0 / 6.0, 1.0 / 6.0, 2.0 / 3.0];
 #[derive(Default)]
 pub struct StepWork {
     items: Vec<Option<PatchWork>>,
+    diffusion: Vec<Option<super_step::DiffusionWork>>,
+    diffusion_stages: usize,
 }
 
-/// One patch's work arrays: its valid box, the stage's RHS and fluxes, and the
-/// step-integrated fluxes.
-type PatchWork = (IndexBox, Array4<f64>, FaceFluxes, FaceFluxes);
+/// One patch's work arrays.
+struct PatchWork {
+    valid: IndexBox,
+    /// The stage's right-hand side and fluxes.
+    rhs: Array4<f64>,
+    fluxes: FaceFluxes,
+    /// The fluxes integrated over the step: dt * sum of stage weight * stage flux, plus
+    /// the diffusion's.
+    step_fluxes: FaceFluxes,
+}
 
 impl StepWork {
     /// The step-integrated face fluxes of every patch (dt * sum of stage weight * stage
     /// flux) of the last step, for the flux registers (`None` for other ranks' patches).
     pub fn flux_sums(&self) -> Vec<Option<&FaceFluxes>> {
-        self.items.iter().map(|w| w.as_ref().map(|w| &w.3)).collect()
+        self.items.iter().map(|w| w.as_ref().map(|w| &w.step_fluxes)).collect()
+    }
+
+    /// The RKL2 stages the last step's diffusion took (0 without diffusion).
+    pub fn diffusion_stages(&self) -> usize {
+        self.diffusion_stages
     }
 }
 
@@ -126,7 +148,8 @@ impl StepWork {
 /// given (the flux register between the coarser level and this one), the last stage's
 /// pass adds each patch's fluxes to it. The wall time of a fused pass is charged to
 /// physics, ghost exchange and reflux in the proportion of the time the patches spent
-/// in each.
+/// in each. A module's diffusion then takes the same step ([`super_step`]), its
+/// fluxes added to the step's and to the register.
 #[allow(clippy::too_many_arguments)]
 pub fn advance_level(
     level: &mut Level,
@@ -193,16 +216,21 @@ pub fn advance_level(
                 if stage == 0 {
                     u0.data.assign(&patch.data);
                 }
-                if w.as_ref().is_none_or(|(valid, ..)| *valid != patch.valid) {
+                if w.as_ref().is_none_or(|w| w.valid != patch.valid) {
                     let s = patch.valid.size();
-                    *w = Some((
-                        patch.valid,
-                        Array4::zeros((ncomp, s[2] as usize, s[1] as usize, s[0] as usize)),
-                        FaceFluxes::new(&patch.valid, pg.dim, physics.face_slots()),
-                        FaceFluxes::new(&patch.valid, pg.dim, physics.face_slots()),
-                    ));
+                    *w = Some(PatchWork {
+                        valid: patch.valid,
+                        rhs: Array4::zeros((ncomp, s[2] as usize, s[1] as usize, s[0] as usize)),
+                        fluxes: FaceFluxes::new(&patch.valid, pg.dim, physics.face_slots()),
+                        step_fluxes: FaceFluxes::new(&patch.valid, pg.dim, physics.face_slots()),
+                    });
                 }
-                let (_, rhs, fluxes, sum) = w.as_mut().expect("allocated above");
+                let PatchWork {
+                    rhs,
+                    fluxes,
+                    step_fluxes: sum,
+                    ..
+                } = w.as_mut().expect("allocated above");
                 physics.rhs(patch, &pg, stage_time, rhs, fluxes);
                 for (acc, f) in sum.axes.iter_mut().zip(&fluxes.axes) {
                     if stage == 0 {
@@ -259,7 +287,13 @@ pub fn advance_level(
         timers.physics += wall.saturating_sub(fill_wall + reflux_wall);
         checked = results.into_iter().map(|r| (r.0, r.1)).collect();
     }
-    let Some(failure) = first_failure(level, level_index, checked) else {
+    let failure = match first_failure(level, level_index, checked) {
+        Some(failure) => Some(failure),
+        None => super_step::diffuse_level(level, level_index, physics, fill, time, dt, timers, work, &mut parts)
+            .map(|stages| work.diffusion_stages = stages)
+            .err(),
+    };
+    let Some(failure) = failure else {
         return Ok(());
     };
     // Leave the level as it was before the step: the last good state.
