@@ -7,7 +7,8 @@
 //! Berger-Rigoutsos regridding), [`interpolate`], [`coarse_fine`] and [`flux_register`]
 //! (coarse-fine transfer and refluxing), [`hierarchy`] (levels and Berger-Oliger time
 //! stepping), [`plotfile`] (AMReX-layout output and its reader). Physics enters only
-//! through the [`physics::PhysicsModule`] trait.
+//! through the [`physics::PhysicsModule`] trait, which [`operators`] lets a module
+//! assemble from a base and operators.
 
 pub mod boundary;
 pub mod boxops;
@@ -23,6 +24,7 @@ pub mod hierarchy;
 pub mod integrator;
 pub mod interpolate;
 pub mod level;
+pub mod operators;
 pub mod patch;
 pub mod physics;
 pub mod plotfile;

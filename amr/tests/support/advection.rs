@@ -137,6 +137,7 @@ impl PhysicsModule for Advection {
     fn rhs(&self, state: &Patch, geom: &PatchGeometry, t: f64, rhs: &mut Array4<f64>, fluxes: &mut FaceFluxes) {
         rhs.fill(0.0);
         rhs.index_axis_mut(Axis(0), CLOCK).fill((self.omega * t).cos());
+        fluxes.axes.iter_mut().for_each(|a| a.fill(0.0));
         flux_divergence(state.valid.lo, geom, PHI, fluxes, rhs, |d, below, above| {
             let a = self.velocity[d];
             a * state.get(PHI, if a >= 0.0 { below } else { above })
@@ -157,6 +158,7 @@ impl PhysicsModule for Advection {
         fluxes: &mut FaceFluxes,
     ) {
         rhs.fill(0.0);
+        fluxes.axes.iter_mut().for_each(|a| a.fill(0.0));
         flux_divergence(state.valid.lo, geom, HEAT, fluxes, rhs, |d, below, above| {
             -self.diffusivity * (state.get(HEAT, above) - state.get(HEAT, below)) / geom.dx[d]
         });
@@ -268,10 +270,10 @@ impl PhysicsModule for Advection {
     }
 }
 
-/// Writes every face flux of component `c` of the patch whose valid box starts at
-/// `lo` as `flux(axis, cell below the face, cell above it)` (the other slots zero), and
-/// subtracts its divergence from `c`'s `rhs`.
-fn flux_divergence(
+/// Adds `flux(axis, cell below the face, cell above it)` to the face fluxes of
+/// component `c` of the patch whose valid box starts at `lo`, and subtracts its
+/// divergence from `c`'s `rhs`.
+pub fn flux_divergence(
     lo: IntVect,
     geom: &PatchGeometry,
     c: usize,
@@ -281,7 +283,6 @@ fn flux_divergence(
 ) {
     for d in 0..geom.dim {
         let faces = &mut fluxes.axes[d];
-        faces.fill(0.0);
         // Face [c, k, j, i] of axis d is the low face of cell lo + (i, j, k).
         let (_, nz, ny, nx) = faces.dim();
         for k in 0..nz {
@@ -290,7 +291,7 @@ fn flux_divergence(
                     let above = [lo[0] + i as i64, lo[1] + j as i64, lo[2] + k as i64];
                     let mut below = above;
                     below[d] -= 1;
-                    faces[[c, k, j, i]] = flux(d, below, above);
+                    faces[[c, k, j, i]] += flux(d, below, above);
                 }
             }
         }

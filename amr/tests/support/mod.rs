@@ -2,12 +2,13 @@
 
 pub mod advection;
 
-use advection::{Advection, CLOCK, DECAY, HEAT, PHI};
+use advection::{CLOCK, DECAY, HEAT, PHI};
 use amr::boundary::Boundaries;
 use amr::cluster::RegridParams;
 use amr::comm::Comm;
 use amr::hierarchy::{Hierarchy, HierarchyError, RefinementParams};
 use amr::level::Level;
+use amr::physics::PhysicsModule;
 use amr::tagging::{Criterion, NamedCriterion};
 use amr::Geometry;
 
@@ -16,7 +17,7 @@ use amr::Geometry;
 /// `regrid_int` steps, in patches of at most `max_grid_size` cells a side; `heat`
 /// starts as `1 + sin(2 pi x) / 2` at the cell centres.
 pub fn hierarchy_with(
-    module: &Advection,
+    module: &dyn PhysicsModule,
     subcycling: bool,
     max_level: usize,
     regrid_int: u64,
