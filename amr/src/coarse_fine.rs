@@ -265,7 +265,7 @@ impl CoarseFinePlan {
         let mut scratch = Patch::with_storage(region.coarse, [0; 3], ncomp, storage);
         for (s, (j, piece)) in region.sources.iter().enumerate() {
             match remote.blocks.get(&(i, r, s)) {
-                Some(values) => scratch.scatter(piece, values),
+                Some(values) => scratch.unpack(piece, values),
                 None => scratch.blend_from(&coarse_old[*j], &coarse_new[*j], alpha, piece),
             }
         }

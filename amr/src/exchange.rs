@@ -116,7 +116,7 @@ impl ExchangePlan {
         outbox.clear();
         for &(dst, k) in &self.sends[j] {
             let it = &self.copies[dst][k];
-            patch.gather(&it.region.shift(it.shift), outbox);
+            patch.pack(&it.region.shift(it.shift), outbox);
         }
     }
 }
@@ -236,7 +236,7 @@ impl GatheredExchange<'_> {
                 &self.received[it.source]
             };
             let at = ncomp * it.offset;
-            patch.scatter(&it.region, &outbox[at..at + ncomp * it.region.num_cells() as usize]);
+            patch.unpack(&it.region, &outbox[at..at + ncomp * it.region.num_cells() as usize]);
         }
     }
 

@@ -147,8 +147,9 @@ impl Patch {
         Rows::of(&self.grown(), self.ncomp(), region)
     }
 
-    /// The values of `region` (all components, component slowest, x fastest).
-    pub fn gather(&self, region: &IndexBox, out: &mut Vec<f64>) {
+    /// Appends the values of `region` to `out` (all components, component slowest, x
+    /// fastest): a message's payload.
+    pub fn pack(&self, region: &IndexBox, out: &mut Vec<f64>) {
         let nx = region.size()[0] as usize;
         let data = self.data.as_slice().expect("patch data is contiguous");
         out.reserve(self.ncomp() * region.num_cells() as usize);
@@ -157,13 +158,13 @@ impl Patch {
         }
     }
 
-    /// Writes values produced by [`Patch::gather`] into `region` of this patch.
-    pub fn scatter(&mut self, region: &IndexBox, values: &[f64]) {
+    /// Writes values produced by [`Patch::pack`] into `region` of this patch.
+    pub fn unpack(&mut self, region: &IndexBox, values: &[f64]) {
         let nx = region.size()[0] as usize;
         assert_eq!(
             values.len(),
             self.ncomp() * region.num_cells() as usize,
-            "scatter: value count"
+            "unpack: value count"
         );
         let rows = self.row_starts(region);
         let data = self.data.as_slice_mut().expect("patch data is contiguous");
@@ -250,7 +251,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn gather_scatter_round_trip() {
+    fn pack_unpack_round_trip() {
         let valid = IndexBox::new([0, 0, 0], [3, 2, 0]);
         let mut a = Patch::new(valid, [1, 1, 0], 2);
         for (n, v) in a.data.iter_mut().enumerate() {
@@ -258,10 +259,10 @@ mod tests {
         }
         let region = IndexBox::new([-1, 0, 0], [2, 1, 0]);
         let mut buf = Vec::new();
-        a.gather(&region, &mut buf);
+        a.pack(&region, &mut buf);
         assert_eq!(buf.len(), 2 * 8);
         let mut b = Patch::new(valid, [1, 1, 0], 2);
-        b.scatter(&region, &buf);
+        b.unpack(&region, &buf);
         for c in 0..2 {
             for p in region.cells() {
                 assert_eq!(a.get(c, p), b.get(c, p));

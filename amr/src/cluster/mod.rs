@@ -215,12 +215,14 @@ pub struct ClusterParams {
     pub min_width: i64,
 }
 
+/// The clustering [`RegridParams::default`] asks for (`min_width` 1).
 impl Default for ClusterParams {
     fn default() -> Self {
+        let regrid = RegridParams::default();
         ClusterParams {
-            grid_eff: 0.7,
-            blocking_factor: 8,
-            max_grid_size: 32,
+            grid_eff: regrid.grid_eff,
+            blocking_factor: regrid.blocking_factor,
+            max_grid_size: regrid.max_grid_size,
             min_width: 1,
         }
     }

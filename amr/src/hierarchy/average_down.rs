@@ -103,7 +103,7 @@ pub(super) fn copy_overlaps<'s>(
         |k| source_owners[across[k].1],
         |k| dest_owners[across[k].0],
         |k| ncomp * across[k].2.num_cells() as usize,
-        |k, out| source(across[k].1).gather(&across[k].2, out),
-        |k, values| dest[across[k].0].scatter(&across[k].2, values),
+        |k, out| source(across[k].1).pack(&across[k].2, out),
+        |k, values| dest[across[k].0].unpack(&across[k].2, values),
     );
 }

@@ -107,8 +107,13 @@ pub enum HierarchyError {
     Criterion { name: String, reason: String },
 }
 
-/// A criterion's name and its flags on every patch of a level (valid cells, x fastest).
-pub type CriterionFlags = (String, Vec<Vec<bool>>);
+/// A criterion's flags on every patch of a level.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CriterionFlags {
+    pub name: String,
+    /// Per patch, per valid cell (x fastest): whether the criterion tags it.
+    pub per_patch: Vec<Vec<bool>>,
+}
 
 /// The levels, their geometry and everything needed to step and regrid them.
 pub struct Hierarchy<'a> {

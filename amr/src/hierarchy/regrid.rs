@@ -32,9 +32,9 @@ impl Hierarchy<'_> {
         grow[..geom.dim].fill(self.params.regrid.n_error_buf);
         let mut tags = TagBitmap::new(bbox.grow(grow).intersect(&geom.domain));
         let mut counts = Vec::new();
-        for (_, patches) in &per_criterion {
+        for criterion in &per_criterion {
             let mut count = 0;
-            for (patch, flags) in self.levels[l].level.patches.iter().zip(patches) {
+            for (patch, flags) in self.levels[l].level.patches.iter().zip(&criterion.per_patch) {
                 let (lo, s) = (patch.valid.lo, patch.valid.size());
                 for (i, _) in flags.iter().enumerate().filter(|(_, &flag)| flag) {
                     let i = i as i64;
@@ -55,8 +55,10 @@ impl Hierarchy<'_> {
             let all = self.comm.all_gather_u64(&counts);
             counts = (0..counts.len()).map(|n| all.iter().map(|c| c[n]).sum()).collect();
         }
-        for ((name, _), count) in per_criterion.iter().zip(counts) {
-            self.tag_counts.get_mut(name).expect("every criterion is counted")[l] += count;
+        for (criterion, count) in per_criterion.iter().zip(counts) {
+            self.tag_counts
+                .get_mut(&criterion.name)
+                .expect("every criterion is counted")[l] += count;
         }
         tags.buffer_periodic(self.params.regrid.n_error_buf, geom);
         Ok(tags)
@@ -101,7 +103,7 @@ impl Hierarchy<'_> {
                     values.into_raw_vec_and_offset().0
                 } else {
                     let mut values = Vec::new();
-                    patch.gather(&region, &mut values);
+                    patch.pack(&region, &mut values);
                     values
                 };
                 let physics_tag = |name: &str, threshold: f64| self.physics.tag(name, threshold, patch, &pg);
@@ -128,11 +130,9 @@ impl Hierarchy<'_> {
         Ok(applicable
             .iter()
             .enumerate()
-            .map(|(n, c)| {
-                (
-                    c.name.clone(),
-                    flags.iter().map(|per_patch| per_patch[n].clone()).collect(),
-                )
+            .map(|(n, c)| CriterionFlags {
+                name: c.name.clone(),
+                per_patch: flags.iter().map(|per_patch| per_patch[n].clone()).collect(),
             })
             .collect())
     }

@@ -108,7 +108,7 @@ impl Hierarchy<'_> {
         }
         // The step adds its fluxes to the coarser level's register, which the fill
         // (reading the coarser level) does not use: out of that level meanwhile.
-        let mut register = l.checked_sub(1).and_then(|c| self.levels[c].register.take());
+        let mut coarser_register = l.checked_sub(1).and_then(|c| self.levels[c].register.take());
         let stepped = {
             let (coarser, rest) = self.levels.split_at_mut(l);
             let this = &mut rest[0];
@@ -131,10 +131,10 @@ impl Hierarchy<'_> {
                 &mut this.step_start_state,
                 &mut self.timers,
                 &mut this.work,
-                register.as_mut(),
+                coarser_register.as_mut(),
             )
         };
-        if let Some(r) = register {
+        if let Some(r) = coarser_register {
             self.levels[l - 1].register = Some(r);
         }
         stepped?;

@@ -142,7 +142,7 @@ impl StepWork {
 /// a gather of its own. Fusing the fill into the update's pass halves the
 /// synchronisations per stage and lets the uneven cost of filling different patches
 /// balance against the physics. The first stage also copies each filled patch into
-/// `start`, the step's u0, which the caller keeps (a coarse level interpolates from it
+/// `step_start`, the step's u0, which the caller keeps (a coarse level interpolates from it
 /// in time). `work` keeps the work arrays between steps and, after the step, each
 /// patch's face fluxes integrated over the step for refluxing; when `register` is
 /// given (the flux register between the coarser level and this one), the last stage's
@@ -158,7 +158,7 @@ pub fn advance_level(
     fill: &mut dyn StageFill,
     time: f64,
     dt: f64,
-    start: &mut Vec<Patch>,
+    step_start: &mut Vec<Patch>,
     timers: &mut PhaseTimers,
     work: &mut StepWork,
     register: Option<&mut FluxRegister>,
@@ -173,13 +173,13 @@ pub fn advance_level(
         (1.0 / 3.0, 2.0 / 3.0, time + 0.5 * dt),
     ];
     work.items.resize_with(level.patches.len(), || None);
-    let same_layout = start.len() == level.patches.len()
-        && start
+    let same_layout = step_start.len() == level.patches.len()
+        && step_start
             .iter()
             .zip(&level.patches)
             .all(|(a, b)| a.valid == b.valid && a.data.dim() == b.data.dim());
     if !same_layout {
-        *start = level.patches.clone();
+        *step_start = level.patches.clone();
     }
     let mut parts: Vec<Option<FinePart>> =
         register.map_or_else(Vec::new, |r| r.fine_parts().into_iter().map(Some).collect());
@@ -201,7 +201,7 @@ pub fn advance_level(
         // (patch, its check, time spent filling, computing, adding to the register)
         let results: Vec<(usize, Result<(), BadCell>, [Duration; 3])> = patches
             .par_iter_mut()
-            .zip(start.par_iter_mut())
+            .zip(step_start.par_iter_mut())
             .zip(work.items.par_iter_mut())
             .zip(outboxes.par_iter_mut())
             .zip(parts.par_iter_mut())
@@ -297,7 +297,7 @@ pub fn advance_level(
         return Ok(());
     };
     // Leave the level as it was before the step: the last good state.
-    for (p, u0) in level.patches.iter_mut().zip(start.iter()) {
+    for (p, u0) in level.patches.iter_mut().zip(step_start.iter()) {
         p.data.assign(&u0.data);
     }
     Err(failure)

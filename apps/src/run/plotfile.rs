@@ -78,7 +78,7 @@ impl<'a> PlotWriter<'a> {
                     let mut out = Array4::zeros((names.len(), s[2] as usize, s[1] as usize, s[0] as usize));
                     physics.derive_plot_fields(p, &p.valid, &mut out);
                     for (n, name) in tag_names.iter().enumerate() {
-                        if let Some((_, flags)) = tags.iter().find(|(c, _)| c == name) {
+                        if let Some(flags) = tags.iter().find(|c| c.name == *name).map(|c| &c.per_patch) {
                             let slot = out.index_axis_mut(ndarray::Axis(0), nphys + n);
                             for (v, f) in slot.into_iter().zip(&flags[i]) {
                                 *v = if *f { 1.0 } else { 0.0 };
