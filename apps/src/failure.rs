@@ -12,7 +12,8 @@ use std::any::Any;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Mutex;
 
-/// Exit codes of `amr run`, one per way a run can end early.
+/// Exit codes of the program: one per way `amr run` can end early, and `amr compare`'s
+/// for a difference above the tolerance.
 pub mod exit_code {
     /// Bad input: a deck, a material file, a checkpoint to restart from.
     pub const INPUT: u8 = 1;
@@ -22,6 +23,9 @@ pub mod exit_code {
     pub const INTERNAL: u8 = 4;
     /// A plotfile or checkpoint could not be written.
     pub const OUTPUT: u8 = 5;
+    /// `amr compare`: a field's difference exceeds the tolerance (distinct from bad
+    /// input, so that a CI job tells a changed result from a missing file).
+    pub const ABOVE_TOLERANCE: u8 = 6;
     /// Stopped by SIGINT or SIGTERM after writing a checkpoint (the shell's code for a
     /// SIGINT).
     pub const INTERRUPTED: u8 = 130;

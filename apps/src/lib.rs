@@ -1,5 +1,7 @@
 //! The `amr` program: input decks, problem setups, the run driver and post-processing.
 
+pub mod compare;
+pub mod composite;
 pub mod deck;
 pub mod failure;
 pub mod image;

@@ -1,5 +1,6 @@
 //! `amr`: run input decks and inspect their output.
 
+use apps::compare::{compare, Norm};
 use apps::failure::{capture_panics, exit_code};
 use apps::postprocess::{info, lineout};
 use apps::run::{run_file, RunOptions};
@@ -66,6 +67,39 @@ enum Command {
         /// The image file to write.
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
+    },
+    /// The difference of plotfile A from the reference B (same domain, any hierarchies),
+    /// on the finer of their finest grids: per field L1, L2 and max norms, absolute and
+    /// relative to B's, and where the largest difference is.
+    ///
+    /// L1 = sum |A - B| / N and L2 = sqrt(sum (A - B)^2 / N) over the N cells of the grid
+    /// (cell volume over domain volume is 1 / N), max = max |A - B|; coarser data are
+    /// copied into the finer cells they hold (conservative for cell averages). Exit
+    /// status 6 when a field's --norm exceeds --tolerance or --relative-tolerance, 1 for
+    /// plotfiles that cannot be compared.
+    Compare {
+        /// The plotfile compared (differences are A - B).
+        a: PathBuf,
+        /// The reference.
+        b: PathBuf,
+        /// Fields to compare, repeated or comma-separated (default: all both have).
+        #[arg(long = "field", value_delimiter = ',')]
+        fields: Vec<String>,
+        /// The norm the tolerances apply to.
+        #[arg(long, value_enum, default_value_t = Norm::L1)]
+        norm: Norm,
+        /// Fail (exit 6) when a field's absolute --norm of A - B exceeds this.
+        #[arg(long, allow_hyphen_values = true)]
+        tolerance: Option<f64>,
+        /// Fail (exit 6) when a field's --norm of A - B over the same norm of B exceeds this.
+        #[arg(long, allow_hyphen_values = true)]
+        relative_tolerance: Option<f64>,
+        /// Write A - B as a plotfile (one level on the grid compared on) to this folder.
+        #[arg(long)]
+        diff: Option<PathBuf>,
+        /// Print the comparison as JSON instead of a table.
+        #[arg(long)]
+        json: bool,
     },
     /// The Hugoniot state of a material shocked from ambient to particle velocity U.
     Shock {
@@ -244,6 +278,51 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             let img = apps::image::render(&pf, &options)?;
             Ok(apps::image::write_png(&output, &img)?)
+        }
+        Command::Compare {
+            a,
+            b,
+            fields,
+            norm,
+            tolerance,
+            relative_tolerance,
+            diff,
+            json,
+        } => {
+            for (flag, tol) in [("--tolerance", tolerance), ("--relative-tolerance", relative_tolerance)] {
+                if tol.is_some_and(|t| t.is_nan() || t < 0.0) {
+                    return Err(format!("{flag} must be a number >= 0").into());
+                }
+            }
+            let pa = amr::plotfile::read_plotfile(&a).map_err(|e| e.to_string())?;
+            let pb = amr::plotfile::read_plotfile(&b).map_err(|e| e.to_string())?;
+            let comparison = compare(&pa, &a, &pb, &b, &fields)?;
+            for w in &comparison.warnings {
+                eprintln!("warning: {w}");
+            }
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&comparison).expect("a comparison serialises")
+                );
+            } else {
+                print!("{}", comparison.table());
+            }
+            if let Some(dir) = diff {
+                comparison.write_difference(&dir).map_err(|e| Failure {
+                    code: exit_code::OUTPUT,
+                    message: format!("{}: {e}", dir.display()),
+                })?;
+            }
+            let exceeded = comparison.exceeded(norm, tolerance, relative_tolerance);
+            if exceeded.is_empty() {
+                Ok(())
+            } else {
+                Err(Failure {
+                    code: exit_code::ABOVE_TOLERANCE,
+                    message: exceeded.join("\n       "),
+                })
+            }
         }
         Command::Shock { material, up } => {
             print!("{}", apps::materials_cli::shock(&material, up)?);
