@@ -15,6 +15,9 @@ pub struct RunSummary {
     pub steps_per_level: Vec<u64>,
     pub final_time: f64,
     pub cells_per_level: Vec<u64>,
+    /// The most cells (all levels) the hierarchy held at the start or after any
+    /// level-0 step of this run.
+    pub peak_cells: u64,
     pub patches_per_level: Vec<usize>,
     /// One cell-update is one cell advanced one full time step of its level.
     pub cell_updates: CellUpdates,
@@ -31,12 +34,30 @@ pub struct RunSummary {
     pub plotfiles: Vec<String>,
     /// How the patches were spread over the MPI ranks (one rank without MPI).
     pub ranks: RankSummary,
+    /// The largest resident memory of this process (rank 0's under MPI) so far: Linux's
+    /// `VmHWM` of `/proc/self/status`; `null` where the system does not report it.
+    pub max_rss_bytes: Option<u64>,
+    /// The checkpoint this run continued, and the counters it held: the run's own
+    /// cell-updates are `cell_updates.total` minus those (`null` for a run from t = 0).
+    pub restarted_from: Option<RestartSummary>,
+}
+
+/// Where a restarted run began.
+#[derive(Clone, Debug, Serialize)]
+pub struct RestartSummary {
+    pub checkpoint: String,
+    pub step: u64,
+    pub time: f64,
+    /// The cell-updates counted before the checkpoint (included in `cell_updates`).
+    pub cell_updates: u64,
 }
 
 impl RunSummary {
     /// The summary of a run titled `title` that took `steps` level-0 steps to the state
     /// `h` holds: the run started at `start`, its time-stepping loop took `loop_seconds`
-    /// and writing output `io_seconds`. Collective (every rank's communication time).
+    /// and writing output `io_seconds`; the hierarchy held at most `peak_cells` cells.
+    /// Collective (every rank's communication time).
+    #[allow(clippy::too_many_arguments)]
     pub fn of_run(
         title: &str,
         h: &Hierarchy,
@@ -45,6 +66,8 @@ impl RunSummary {
         loop_seconds: f64,
         io_seconds: f64,
         plotfiles: &[PathBuf],
+        peak_cells: u64,
+        restarted_from: Option<RestartSummary>,
     ) -> RunSummary {
         // Levels that ever existed (a level may have been removed by the end).
         let deepest = h.steps_per_level.iter().rposition(|&n| n > 0).unwrap_or(0);
@@ -69,6 +92,7 @@ impl RunSummary {
             steps_per_level: h.steps_per_level[..=deepest].to_vec(),
             final_time: h.time(),
             cells_per_level: h.levels.iter().map(|l| l.level.num_cells()).collect(),
+            peak_cells,
             patches_per_level: h.levels.iter().map(|l| l.level.patches.len()).collect(),
             cell_updates: CellUpdates {
                 total: total_updates,
@@ -91,8 +115,24 @@ impl RunSummary {
             tagged_cells: h.tag_counts.clone(),
             plotfiles: plotfiles.iter().map(|p| p.display().to_string()).collect(),
             ranks: rank_summary(h),
+            max_rss_bytes: max_rss_bytes(),
+            restarted_from,
         }
     }
+}
+
+/// `VmHWM` (the peak resident set) of this process, from `/proc/self/status` in kB.
+fn max_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line
+        .trim_start_matches("VmHWM:")
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kb * 1024)
 }
 
 #[derive(Clone, Debug, Serialize)]

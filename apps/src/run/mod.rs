@@ -8,7 +8,7 @@ use crate::failure::{exit_code, panic_message, PanicInjector};
 use crate::modules::Module;
 use crate::problems::{initialize, setup, InitialState, Setup};
 use crate::progress::Progress;
-use crate::summary::RunSummary;
+use crate::summary::{RestartSummary, RunSummary};
 use amr::boundary::Boundaries;
 use amr::cluster::RegridParams;
 use amr::comm::Comm;
@@ -176,6 +176,14 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
     let (mut h, mut step, mut next_plot_time) =
         start_hierarchy(&deck, options, geometry, params, module, boundaries, &initial)?;
     let restarted = options.restart.is_some();
+    let restarted_from = options.restart.as_ref().map(|path| RestartSummary {
+        checkpoint: path.display().to_string(),
+        step,
+        time: h.time(),
+        cell_updates: h.cell_updates_per_level.iter().sum(),
+    });
+    let total_cells = |h: &Hierarchy| -> u64 { h.levels.iter().map(|l| l.level.num_cells()).sum() };
+    let mut peak_cells = total_cells(&h);
 
     let mut plots = PlotWriter::new(&out_dir, resolved, &deck);
     if deck.output.plot_initial && !restarted {
@@ -256,7 +264,8 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
         if options.record_integrals {
             integrals.push(h.composite_integrals());
         }
-        let cells: u64 = h.levels.iter().map(|l| l.level.num_cells()).sum();
+        let cells = total_cells(&h);
+        peak_cells = peak_cells.max(cells);
         progress.step(step, t_end, t_end - time, cells);
 
         let time_due = next_plot_time.is_some_and(|t| t_end >= t);
@@ -310,7 +319,17 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
     let loop_seconds = loop_start.elapsed().as_secs_f64();
 
     let io_seconds = (plots.time + checkpoints.time).as_secs_f64();
-    let summary = RunSummary::of_run(&deck.title, &h, step, start, loop_seconds, io_seconds, &plots.written);
+    let summary = RunSummary::of_run(
+        &deck.title,
+        &h,
+        step,
+        start,
+        loop_seconds,
+        io_seconds,
+        &plots.written,
+        peak_cells,
+        restarted_from,
+    );
     if root {
         let summary_path = out_dir.join("run_summary.json");
         let json = serde_json::to_string_pretty(&summary).expect("the summary serialises");
@@ -368,13 +387,18 @@ fn start_hierarchy<'a>(
                     );
                 }
             }
-            let next = if old_deck.output.plot_every_time == deck.output.plot_every_time {
-                chk.next_plot_time
-            } else {
-                deck.output
-                    .plot_every_time
-                    .map(|every| (((h.time() / every).floor() + 1.0) * every).min(deck.time.final_time))
-            };
+            // The checkpoint's next plot time, unless the interval changed or it is not
+            // after the checkpoint's time (a checkpoint at the final time of its run,
+            // continued to a later one: that plotfile was written).
+            let time = h.time();
+            let next = match chk.next_plot_time {
+                Some(t) if old_deck.output.plot_every_time == deck.output.plot_every_time && t > time => Some(t),
+                _ => deck.output.plot_every_time.map(|every| {
+                    // The first multiple of `every` after `time`, an ulp-off multiple counting as reached.
+                    (((time / every) * (1.0 + 1e-12)).floor() + 1.0) * every
+                }),
+            }
+            .map(|t| t.min(deck.time.final_time));
             Ok((h, chk.step, next))
         }
     }
