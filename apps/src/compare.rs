@@ -14,27 +14,44 @@
 //! reference (0 where both are zero, infinite where only B is). The largest difference
 //! is located by its cell on the grid (the first in x-fastest order) and that cell's
 //! centre.
+//!
+//! On request ([`Grid::Coarser`]) both are then averaged onto the coarser of the two
+//! finest grids. An order of accuracy needs it: a coarse run copied into the cells of
+//! a finer grid differs from fine data by its slope times its cell size, a first-order
+//! error of representation that would hide a fifth-order one; averaged down, the fine
+//! reference holds the cell averages of the coarse grid.
 
 use crate::composite::Composite;
 use amr::comm::Comm;
 use amr::geometry::Geometry;
 use amr::plotfile::{write_plotfile, PlotLevel, PlotMeta, Plotfile};
 use ndarray::Array4;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// The norm a tolerance applies to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+/// The norm a tolerance applies to (or a study reports).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Deserialize)]
 pub enum Norm {
+    #[default]
     L1,
     L2,
     Linf,
 }
 
+/// The grid two plotfiles are compared on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, Deserialize)]
+pub enum Grid {
+    /// The finer of their finest grids, coarser data copied into the cells they hold.
+    #[default]
+    Finer,
+    /// The coarser of their finest grids: the finer data averaged onto it.
+    Coarser,
+}
+
 impl Norm {
     /// The name the table gives it.
-    fn label(self) -> &'static str {
+    pub fn label(self) -> &'static str {
         match self {
             Norm::L1 => "L1",
             Norm::L2 => "L2",
@@ -133,6 +150,9 @@ pub struct Comparison {
     pub cells: Vec<i64>,
     pub prob_lo: Vec<f64>,
     pub prob_hi: Vec<f64>,
+    /// Which of the two finest grids it is.
+    #[serde(skip)]
+    pub grid_kind: Grid,
     /// The same grid, for the difference's plotfile.
     #[serde(skip)]
     pub grid: Geometry,
@@ -147,15 +167,16 @@ pub struct Comparison {
 const SAME_TIME: f64 = 1e-12;
 
 /// Compares `fields` (all fields both have, in A's order, when empty) of plotfile `a`,
-/// read from `a_path`, with those of the reference `b`, read from `b_path`. Plotfiles of
-/// different dimensions or domains, grids that do not refine one another by whole
-/// ratios, and a field one of them lacks are refused.
+/// read from `a_path`, with those of the reference `b`, read from `b_path`, on `grid`.
+/// Plotfiles of different dimensions or domains, grids that do not refine one another
+/// by whole ratios, and a field one of them lacks are refused.
 pub fn compare(
     a: &Plotfile,
     a_path: &Path,
     b: &Plotfile,
     b_path: &Path,
     fields: &[String],
+    grid: Grid,
 ) -> Result<Comparison, String> {
     let (an, bn) = (a_path.display(), b_path.display());
     if a.dim != b.dim {
@@ -181,14 +202,28 @@ pub fn compare(
     let names = field_names(a, &an.to_string(), b, &bn.to_string(), fields, &mut warnings)?;
 
     let (fa, fb) = (Composite::finest_cells(a), Composite::finest_cells(b));
-    let cells = [fa[0].max(fb[0]), fa[1].max(fb[1]), fa[2].max(fb[2])];
-    let (ca, cb) = (Composite::new(a, a_path, cells)?, Composite::new(b, b_path, cells)?);
+    let fine = [fa[0].max(fb[0]), fa[1].max(fb[1]), fa[2].max(fb[2])];
+    let (ca, cb) = (Composite::new(a, a_path, fine)?, Composite::new(b, b_path, fine)?);
+    let cells = match grid {
+        Grid::Finer => fine,
+        Grid::Coarser => {
+            let coarse = [fa[0].min(fb[0]), fa[1].min(fb[1]), fa[2].min(fb[2])];
+            if let Some(d) = (0..dim).find(|&d| fine[d] % coarse[d] != 0) {
+                return Err(format!(
+                    "the finest grids of {an} and {bn} have {} and {} cells along {}: the finer does not refine the coarser by a whole ratio",
+                    fa[d], fb[d], ["x", "y", "z"][d]
+                ));
+            }
+            coarse
+        }
+    };
     let geom = Geometry::new(dim, cells, a.prob_lo, a.prob_hi, [false; 3]);
     let fields = names
         .into_iter()
         .map(|name| {
             let va = ca.field(a.field_index(&name).expect("checked by field_names"));
             let vb = cb.field(b.field_index(&name).expect("checked by field_names"));
+            let (va, vb) = (average_onto(&va, fine, cells), average_onto(&vb, fine, cells));
             let difference: Vec<f64> = va.iter().zip(&vb).map(|(x, y)| x - y).collect();
             let absolute = Norms::of(&difference);
             let relative = absolute.relative_to(&Norms::of(&vb));
@@ -221,10 +256,33 @@ pub fn compare(
         cells: cells[..dim].to_vec(),
         prob_lo: a.prob_lo[..dim].to_vec(),
         prob_hi: a.prob_hi[..dim].to_vec(),
+        grid_kind: grid,
         grid: geom,
         fields,
         warnings,
     })
+}
+
+/// `values` on a grid of `fine` cells per axis (x fastest) averaged onto the grid of
+/// `cells`, which each axis of `fine` divides; the values themselves when the grids are
+/// the same.
+fn average_onto(values: &[f64], fine: [i64; 3], cells: [i64; 3]) -> Vec<f64> {
+    if fine == cells {
+        return values.to_vec();
+    }
+    let r = [fine[0] / cells[0], fine[1] / cells[1], fine[2] / cells[2]];
+    let mut out = vec![0.0; (cells[0] * cells[1] * cells[2]) as usize];
+    for k in 0..fine[2] {
+        for j in 0..fine[1] {
+            for i in 0..fine[0] {
+                let coarse = ((k / r[2] * cells[1] + j / r[1]) * cells[0] + i / r[0]) as usize;
+                out[coarse] += values[((k * fine[1] + j) * fine[0] + i) as usize];
+            }
+        }
+    }
+    let n = (r[0] * r[1] * r[2]) as f64;
+    out.iter_mut().for_each(|v| *v /= n);
+    out
 }
 
 fn source(pf: &Plotfile, path: &Path) -> Source {
@@ -312,7 +370,11 @@ impl Comparison {
             .unwrap();
         }
         let cells: Vec<String> = self.cells.iter().map(|n| n.to_string()).collect();
-        writeln!(s, "grid  {} cells (the finer of the finest grids)", cells.join(" x ")).unwrap();
+        let which = match self.grid_kind {
+            Grid::Finer => "the finer of the finest grids",
+            Grid::Coarser => "the coarser of the finest grids, finer data averaged onto it",
+        };
+        writeln!(s, "grid  {} cells ({which})", cells.join(" x ")).unwrap();
         writeln!(
             s,
             "{:<20} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}  largest difference at",

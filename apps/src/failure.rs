@@ -12,8 +12,8 @@ use std::any::Any;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Mutex;
 
-/// Exit codes of the program: one per way `amr run` can end early, and `amr compare`'s
-/// for a difference above the tolerance.
+/// Exit codes of the program: one per way `amr run` can end early, `amr compare`'s
+/// for a difference above the tolerance and `amr study`'s for a failed variant.
 pub mod exit_code {
     /// Bad input: a deck, a material file, a checkpoint to restart from.
     pub const INPUT: u8 = 1;
@@ -26,6 +26,8 @@ pub mod exit_code {
     /// `amr compare`: a field's difference exceeds the tolerance (distinct from bad
     /// input, so that a CI job tells a changed result from a missing file).
     pub const ABOVE_TOLERANCE: u8 = 6;
+    /// `amr study`: the table was written, but a variant failed or was not measured.
+    pub const STUDY_INCOMPLETE: u8 = 7;
     /// Stopped by SIGINT or SIGTERM after writing a checkpoint (the shell's code for a
     /// SIGINT).
     pub const INTERRUPTED: u8 = 130;

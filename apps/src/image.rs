@@ -27,7 +27,7 @@ pub struct Image {
 }
 
 impl Image {
-    fn new(width: usize, height: usize, fill: [u8; 3]) -> Self {
+    pub(crate) fn new(width: usize, height: usize, fill: [u8; 3]) -> Self {
         Image {
             width,
             height,
@@ -35,7 +35,8 @@ impl Image {
         }
     }
 
-    fn set(&mut self, x: usize, y: usize, c: [u8; 3]) {
+    /// Sets a pixel; one outside the image is ignored.
+    pub(crate) fn set(&mut self, x: usize, y: usize, c: [u8; 3]) {
         if x < self.width && y < self.height {
             self.pixels[y * self.width + x] = c;
         }
@@ -229,7 +230,8 @@ fn colour_bar(img: &mut Image, x0: usize, h: usize, lo: f64, hi: f64, grey: bool
     draw_text(img, x0, bottom + 3, &label(lo));
 }
 
-/// A 3 x 5 pixel font for the characters numbers need.
+/// A 3 x 5 pixel font: the characters numbers need (`e` for exponents), capitals and
+/// some punctuation for labels.
 fn glyph(c: char) -> [u8; 5] {
     match c {
         '0' => [0b111, 0b101, 0b101, 0b101, 0b111],
@@ -246,11 +248,45 @@ fn glyph(c: char) -> [u8; 5] {
         '-' => [0b000, 0b000, 0b111, 0b000, 0b000],
         '+' => [0b000, 0b010, 0b111, 0b010, 0b000],
         'e' => [0b000, 0b111, 0b111, 0b100, 0b111],
+        'A' => [0b010, 0b101, 0b111, 0b101, 0b101],
+        'B' => [0b110, 0b101, 0b110, 0b101, 0b110],
+        'C' => [0b011, 0b100, 0b100, 0b100, 0b011],
+        'D' => [0b110, 0b101, 0b101, 0b101, 0b110],
+        'E' => [0b111, 0b100, 0b110, 0b100, 0b111],
+        'F' => [0b111, 0b100, 0b110, 0b100, 0b100],
+        'G' => [0b011, 0b100, 0b101, 0b101, 0b011],
+        'H' => [0b101, 0b101, 0b111, 0b101, 0b101],
+        'I' => [0b111, 0b010, 0b010, 0b010, 0b111],
+        'J' => [0b001, 0b001, 0b001, 0b101, 0b010],
+        'K' => [0b101, 0b101, 0b110, 0b101, 0b101],
+        'L' => [0b100, 0b100, 0b100, 0b100, 0b111],
+        'M' => [0b101, 0b111, 0b111, 0b101, 0b101],
+        'N' => [0b110, 0b101, 0b101, 0b101, 0b101],
+        'O' => [0b010, 0b101, 0b101, 0b101, 0b010],
+        'P' => [0b110, 0b101, 0b110, 0b100, 0b100],
+        'Q' => [0b010, 0b101, 0b101, 0b110, 0b011],
+        'R' => [0b110, 0b101, 0b110, 0b101, 0b101],
+        'S' => [0b011, 0b100, 0b010, 0b001, 0b110],
+        'T' => [0b111, 0b010, 0b010, 0b010, 0b010],
+        'U' => [0b101, 0b101, 0b101, 0b101, 0b111],
+        'V' => [0b101, 0b101, 0b101, 0b101, 0b010],
+        'W' => [0b101, 0b101, 0b111, 0b111, 0b101],
+        'X' => [0b101, 0b101, 0b010, 0b101, 0b101],
+        'Y' => [0b101, 0b101, 0b010, 0b010, 0b010],
+        'Z' => [0b111, 0b001, 0b010, 0b100, 0b111],
+        '_' => [0b000, 0b000, 0b000, 0b000, 0b111],
+        '=' => [0b000, 0b111, 0b000, 0b111, 0b000],
+        '(' => [0b001, 0b010, 0b010, 0b010, 0b001],
+        ')' => [0b100, 0b010, 0b010, 0b010, 0b100],
+        ',' => [0b000, 0b000, 0b000, 0b010, 0b100],
+        ':' => [0b000, 0b010, 0b000, 0b010, 0b000],
+        '/' => [0b001, 0b001, 0b010, 0b100, 0b100],
         _ => [0; 5],
     }
 }
 
-fn draw_text(img: &mut Image, x0: usize, y0: usize, text: &str) {
+/// Writes `text` in black from (x0, y0), its top left: 8 pixels a character, 10 high.
+pub(crate) fn draw_text(img: &mut Image, x0: usize, y0: usize, text: &str) {
     for (n, c) in text.chars().enumerate() {
         let g = glyph(c);
         for (row, bits) in g.iter().enumerate() {

@@ -13,5 +13,6 @@ pub mod problems;
 pub mod progress;
 pub mod ron_text;
 pub mod run;
+pub mod study;
 pub mod summary;
 pub mod validate;

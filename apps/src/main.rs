@@ -1,6 +1,6 @@
 //! `amr`: run input decks and inspect their output.
 
-use apps::compare::{compare, Norm};
+use apps::compare::{compare, Grid, Norm};
 use apps::failure::{capture_panics, exit_code};
 use apps::postprocess::{info, lineout};
 use apps::run::{run_file, RunOptions};
@@ -88,6 +88,11 @@ enum Command {
         /// The norm the tolerances apply to.
         #[arg(long, value_enum, default_value_t = Norm::L1)]
         norm: Norm,
+        /// The grid compared on: the finer of the two finest grids (coarser data copied
+        /// into its cells), or the coarser (finer data averaged onto it: for orders of
+        /// accuracy, where copying would add a first-order error).
+        #[arg(long, value_enum, default_value_t = Grid::Finer)]
+        grid: Grid,
         /// Fail (exit 6) when a field's absolute --norm of A - B exceeds this.
         #[arg(long, allow_hyphen_values = true)]
         tolerance: Option<f64>,
@@ -100,6 +105,26 @@ enum Command {
         /// Print the comparison as JSON instead of a table.
         #[arg(long)]
         json: bool,
+    },
+    /// Run a study: variants of a base deck (overrides, optionally branched from one
+    /// checkpoint), each into its own folder, then a table (printed and study.csv) of
+    /// their errors against a reference and their costs, and a plot (study.png).
+    ///
+    /// Finished variants are reused; a failed one is a row with its status (exit 7).
+    Study {
+        /// The RON study file.
+        study: PathBuf,
+        /// The study's folder (default: the study's `output`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Variants run at a time (each shares the cores with the others).
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// No progress lines.
+        #[arg(long)]
+        quiet: bool,
+        /// Overrides of the study file's fields by dotted path, e.g. branch=At(0.1).
+        overrides: Vec<String>,
     },
     /// The Hugoniot state of a material shocked from ambient to particle velocity U.
     Shock {
@@ -284,6 +309,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             b,
             fields,
             norm,
+            grid,
             tolerance,
             relative_tolerance,
             diff,
@@ -296,7 +322,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             let pa = amr::plotfile::read_plotfile(&a).map_err(|e| e.to_string())?;
             let pb = amr::plotfile::read_plotfile(&b).map_err(|e| e.to_string())?;
-            let comparison = compare(&pa, &a, &pb, &b, &fields)?;
+            let comparison = compare(&pa, &a, &pb, &b, &fields, grid)?;
             for w in &comparison.warnings {
                 eprintln!("warning: {w}");
             }
@@ -322,6 +348,43 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     code: exit_code::ABOVE_TOLERANCE,
                     message: exceeded.join("\n       "),
                 })
+            }
+        }
+        Command::Study {
+            study,
+            out,
+            jobs,
+            quiet,
+            overrides,
+        } => {
+            if jobs == 0 {
+                return Err("--jobs must be at least 1".to_string().into());
+            }
+            let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
+            let options = apps::study::StudyOptions {
+                exe,
+                out,
+                jobs,
+                overrides,
+                quiet,
+            };
+            let report = apps::study::run_study(&study, &options).map_err(|e| Failure {
+                code: match e {
+                    apps::study::StudyError::Input(_) => exit_code::INPUT,
+                    apps::study::StudyError::Output(_) => exit_code::OUTPUT,
+                },
+                message: e.to_string(),
+            })?;
+            print!("{}", report.table);
+            if !quiet {
+                eprintln!("wrote {} and {}", report.csv.display(), report.png.display());
+            }
+            match report.failed {
+                0 => Ok(()),
+                n => Err(Failure {
+                    code: exit_code::STUDY_INCOMPLETE,
+                    message: format!("{n} of the variants did not finish or could not be measured"),
+                }),
             }
         }
         Command::Shock { material, up } => {

@@ -186,6 +186,14 @@ impl Parser<'_> {
                     kind: Kind::Scalar,
                 })
             }
+            Some(b'r') if matches!(self.src.get(self.pos + 1), Some(b'#' | b'"')) => {
+                self.raw_string();
+                Ok(Node {
+                    start,
+                    end: self.pos,
+                    kind: Kind::Scalar,
+                })
+            }
             Some(c) if c.is_ascii_alphabetic() || c == b'_' => {
                 self.ident();
                 let after_name = self.pos;
@@ -230,6 +238,20 @@ impl Parser<'_> {
                 _ => {}
             }
         }
+    }
+
+    /// `r#"..."#`, with any number of `#` (none included): the text needs no escapes,
+    /// so overrides holding quotes read well in a study file.
+    fn raw_string(&mut self) {
+        self.pos += 1;
+        let hashes = self.src[self.pos..].iter().take_while(|&&c| c == b'#').count();
+        self.pos += hashes + 1;
+        let mut close = vec![b'"'];
+        close.extend(std::iter::repeat_n(b'#', hashes));
+        while self.pos < self.src.len() && !self.src[self.pos..].starts_with(&close) {
+            self.pos += 1;
+        }
+        self.pos = (self.pos + close.len()).min(self.src.len());
     }
 
     /// `( ... )`: a struct when the first entry is `name:`, a tuple otherwise.
@@ -321,5 +343,9 @@ mod tests {
         assert_eq!(field_line(text, "amr.criteria.1.criterion"), Some(5));
         assert_eq!(field_line(text, "amr.criteria.2"), None);
         assert_eq!(field_line(text, "amr.criteria.x"), None);
+        // Raw strings hide what they hold.
+        let text = "(\n    a: [r#\"x=(b: \"1\")\"#, r\"y\"],\n    b: 2,\n)";
+        assert_eq!(field_line(text, "b"), Some(3));
+        assert_eq!(field_line(text, "a.1"), Some(2));
     }
 }

@@ -43,7 +43,37 @@ pub fn load_deck(path: &Path, overrides: &[String]) -> Result<(Deck, String), De
 
 /// Like [`load_deck`] on text already in memory (`path` names it in messages).
 pub fn parse_deck(text: &str, path: &Path, overrides: &[String]) -> Result<(Deck, String), DeckError> {
-    let file_text = text;
+    let text = apply_overrides(text, path, overrides, parse_text)?;
+    let mut deck = parse_text(&text).map_err(|e| syntax_error(path, &e))?;
+    // A refusal's line is where the deck text after overrides writes the field.
+    let invalid = |Refusal { field, reason }: Refusal| DeckError::Invalid {
+        path: path.to_path_buf(),
+        line: field_line(&text, &field),
+        field,
+        reason,
+    };
+    let loaded = crate::modules::of(&deck.physics).loaded();
+    if let Some(physics) = loaded.map_err(invalid)? {
+        deck.physics = physics;
+    }
+    validate(&deck).map_err(invalid)?;
+    validate_criteria(&deck).map_err(invalid)?;
+    let resolved = ron_options()
+        .to_string_pretty(&deck, ron::ser::PrettyConfig::default())
+        .expect("a parsed deck serialises");
+    Ok((deck, resolved))
+}
+
+/// The RON text of a file read from `path` (a deck, a study) after the `KEY=VALUE`
+/// overrides in order, each checked by parsing the text with `parse_text`: the text must
+/// parse before them, and after each one. A bare word given for a string field is
+/// retried quoted.
+pub(crate) fn apply_overrides<T>(
+    text: &str,
+    path: &Path,
+    overrides: &[String],
+    parse_text: impl Fn(&str) -> Result<T, ron::error::SpannedError>,
+) -> Result<String, DeckError> {
     let mut text = text.to_string();
     parse_text(&text).map_err(|e| syntax_error(path, &e))?;
     for item in overrides {
@@ -70,30 +100,11 @@ pub fn parse_deck(text: &str, path: &Path, overrides: &[String]) -> Result<(Deck
             }
         };
     }
-    let mut deck = parse_text(&text).map_err(|e| syntax_error(path, &e))?;
-    // A refusal's line is where the deck text after overrides writes the field; a
-    // criterion's is looked up in the deck file itself (none when the file has no
-    // criterion at that index), as it was when the driver checked criteria.
-    let invalid = |text: &str, Refusal { field, reason }: Refusal| DeckError::Invalid {
-        path: path.to_path_buf(),
-        line: field_line(text, &field),
-        field,
-        reason,
-    };
-    let loaded = crate::modules::of(&deck.physics).loaded();
-    if let Some(physics) = loaded.map_err(|r| invalid(&text, r))? {
-        deck.physics = physics;
-    }
-    validate(&deck).map_err(|r| invalid(&text, r))?;
-    validate_criteria(&deck).map_err(|r| invalid(file_text, r))?;
-    let resolved = ron_options()
-        .to_string_pretty(&deck, ron::ser::PrettyConfig::default())
-        .expect("a parsed deck serialises");
-    Ok((deck, resolved))
+    Ok(text)
 }
 
 /// Decks may write an optional value bare (`fixed_dt: 1e-3`) or as `Some(1e-3)`.
-fn ron_options() -> ron::Options {
+pub(crate) fn ron_options() -> ron::Options {
     ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
@@ -101,7 +112,7 @@ fn parse_text(text: &str) -> Result<Deck, ron::error::SpannedError> {
     ron_options().from_str(text)
 }
 
-fn syntax_error(path: &Path, e: &ron::error::SpannedError) -> DeckError {
+pub(crate) fn syntax_error(path: &Path, e: &ron::error::SpannedError) -> DeckError {
     DeckError::Syntax {
         path: path.to_path_buf(),
         line: e.span.start.line,

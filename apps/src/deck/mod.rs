@@ -21,6 +21,7 @@ mod tests;
 
 pub use crate::modules::MaterialDeck;
 pub use initial::{InitialDeck, RegionDeck, ShapeDeck, WaveProfile};
+pub(crate) use load::{apply_overrides, ron_options, syntax_error};
 pub use load::{load_deck, parse_deck, DeckError};
 
 /// A whole input deck.
