@@ -11,6 +11,7 @@ pub mod overrides;
 pub mod postprocess;
 pub mod problems;
 pub mod progress;
+pub mod pyrometry;
 pub mod ron_text;
 pub mod run;
 pub mod study;

@@ -126,6 +126,32 @@ enum Command {
         /// Overrides of the study file's fields by dotted path, e.g. branch=At(0.1).
         overrides: Vec<String>,
     },
+    /// Pyrometry of plotfiles (sec. 2.3 of the flyer-impact paper): the temperature
+    /// field cast into an area-weighted histogram, Planck's radiance of each bin summed
+    /// at 100 wavelengths over the band, and a grey body fitted to that spectrum by least
+    /// squares on the radiance. CSV on stdout: time,temperature,emissivity, then
+    /// peak_temperature, mean_temperature and above_<T> per --above; one row per plotfile.
+    Pyrometry {
+        /// Plotfiles, one row each in this order.
+        #[arg(required = true)]
+        plotfiles: Vec<PathBuf>,
+        /// The band LO:HI, metres.
+        #[arg(long, default_value = "400e-9:800e-9")]
+        band: String,
+        /// Only cells of these materials (needs a plotfile with a `material` field and
+        /// material names; default: every cell).
+        #[arg(long = "material")]
+        materials: Vec<String>,
+        /// Bins of the temperature histogram.
+        #[arg(long, default_value_t = 200)]
+        bins: usize,
+        /// Temperatures (K, comma-separated) whose area fractions above are reported.
+        #[arg(long, value_delimiter = ',')]
+        above: Vec<f64>,
+        /// Write a PNG of the fitted and the peak temperature against time.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// The Hugoniot state of a material shocked from ambient to particle velocity U.
     Shock {
         /// A material file, or a name in inputs/materials (or $AMR_MATERIALS).
@@ -386,6 +412,41 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     message: format!("{n} of the variants did not finish or could not be measured"),
                 }),
             }
+        }
+        Command::Pyrometry {
+            plotfiles,
+            band,
+            materials,
+            bins,
+            above,
+            plot,
+        } => {
+            let band = apps::pyrometry::parse_band(&band)?;
+            if bins == 0 {
+                return Err("--bins must be at least 1".to_string().into());
+            }
+            if let Some(a) = above.iter().find(|a| !a.is_finite()) {
+                return Err(format!("--above: {a} is not a temperature").into());
+            }
+            let options = apps::pyrometry::Options {
+                band,
+                materials,
+                bins,
+                above,
+            };
+            let mut rows = Vec::with_capacity(plotfiles.len());
+            for path in &plotfiles {
+                let pf = amr::plotfile::read_plotfile(path).map_err(|e| e.to_string())?;
+                rows.push(apps::pyrometry::analyse(&pf, path, &options)?);
+            }
+            print!("{}", apps::pyrometry::csv(&rows, &options.above));
+            if let Some(png) = plot {
+                apps::image::write_png(&png, &apps::pyrometry::chart(&rows)).map_err(|message| Failure {
+                    code: exit_code::OUTPUT,
+                    message,
+                })?;
+            }
+            Ok(())
         }
         Command::Shock { material, up } => {
             print!("{}", apps::materials_cli::shock(&material, up)?);
