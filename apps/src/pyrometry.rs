@@ -342,7 +342,8 @@ pub fn chart(rows: &[Row]) -> Image {
             img.set(xx, y, GREY);
         }
         let label = format!("{t:.2e}");
-        draw_text(&mut img, x.saturating_sub(label.len() * 4), bottom + 8, &label);
+        let lx = x.saturating_sub(label.len() * 4).min(WIDTH - label.len() * 8);
+        draw_text(&mut img, lx, bottom + 8, &label);
         let label = format!("{v:.0}");
         draw_text(
             &mut img,
@@ -380,8 +381,8 @@ pub fn chart(rows: &[Row]) -> Image {
         }
     }
     draw_text(&mut img, left, 12, "PYROMETRY TEMPERATURE (K) AGAINST TIME (S)");
-    draw_text(&mut img, left + 10, top + 8, "GREY-BODY FIT");
-    draw_text(&mut img, left + 10, top + 22, "PEAK");
+    draw_text(&mut img, left + 12, top + 8, "GREY-BODY FIT");
+    draw_text(&mut img, left + 12, top + 22, "PEAK");
     for (row, colour) in [(top + 10, BLUE), (top + 24, RED)] {
         for dx in 0..6 {
             for dy in 0..3 {
