@@ -392,3 +392,50 @@ pub fn chart(rows: &[Row]) -> Image {
     }
     img
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Planck's law peaks at Wien's lambda T = 2.897771955e-3 m K (CODATA 2018).
+    /// Measured: 3.0e-9 relative at 5000 K (bound 1e-8; what a golden-section search of
+    /// a flat maximum resolves).
+    #[test]
+    fn planck_peaks_at_wiens_wavelength() {
+        let t = 5000.0;
+        let (mut a, mut b) = (300e-9, 1000e-9);
+        let g = (5f64.sqrt() - 1.0) / 2.0;
+        while b - a > 1e-16 {
+            let (c, d) = (b - g * (b - a), a + g * (b - a));
+            if planck(c, t) > planck(d, t) {
+                b = d;
+            } else {
+                a = c;
+            }
+        }
+        let peak = 0.5 * (a + b) * t;
+        eprintln!("wien rel {:e}", (peak - 2.897771955e-3).abs() / 2.897771955e-3);
+        assert!((peak - 2.897771955e-3).abs() < 1e-8 * 2.897771955e-3, "{peak}");
+    }
+
+    /// dB/dT against a central difference (relative step 1e-6). Measured: 4e-11 to
+    /// 1.6e-10 relative (bound 1e-7).
+    #[test]
+    fn planck_derivative_matches_a_difference() {
+        for (lam, t) in [(400e-9, 1000.0), (600e-9, 3000.0), (800e-9, 8000.0)] {
+            let h = t * 1e-6;
+            let fd = (planck(lam, t + h) - planck(lam, t - h)) / (2.0 * h);
+            let d = planck_dt(lam, t);
+            eprintln!("dB/dT rel {:e}", (d - fd).abs() / d.abs());
+            assert!((d - fd).abs() < 1e-7 * d.abs(), "{lam} {t}: {d} against {fd}");
+        }
+    }
+
+    #[test]
+    fn bands_are_checked() {
+        assert_eq!(parse_band("400e-9:800e-9"), Ok((400e-9, 800e-9)));
+        for bad in ["800e-9:400e-9", "0:1e-6", "a:1", "400e-9", "inf:1", "NaN:1e-6"] {
+            assert!(parse_band(bad).unwrap_err().contains(bad), "{bad}");
+        }
+    }
+}

@@ -251,7 +251,7 @@ fn a_two_level_plotfile_weighs_as_its_uniform_fine_equivalent() {
 /// and temperatures (1000, 2000, 1500 K, each to 1e-8); `--plot` writes a 640 x 480
 /// PNG. Refused with exit 1 and a message naming it: a plotfile without `temperature`,
 /// one that does not exist, a reversed and a malformed `--band`, `--material` on a
-/// single-material plotfile.
+/// single-material plotfile, `--bins 0`, a field at 0 K (no radiance to fit).
 #[test]
 fn a_series_gives_rows_in_order_a_plot_and_clear_errors() {
     let dir = scratch("series");
@@ -286,12 +286,16 @@ fn a_series_gives_rows_in_order_a_plot_and_clear_errors() {
     );
     let p0 = paths[0].to_str().unwrap();
     let missing = dir.join("missing");
-    let cases: [(Vec<&str>, &str); 5] = [
+    let dark = dir.join("dark");
+    uniform(&dark, 0.0, &|_, _| 0.0);
+    let cases: [(Vec<&str>, &str); 7] = [
         (vec![p0, cold.to_str().unwrap()], "no `temperature` field"),
         (vec![missing.to_str().unwrap()], "missing"),
         (vec![p0, "--band", "800e-9:400e-9"], "--band `800e-9:400e-9`"),
         (vec![p0, "--band", "400nm"], "--band `400nm`"),
         (vec![p0, "--material", "hmx"], "no `material` field"),
+        (vec![p0, "--bins", "0"], "--bins"),
+        (vec![dark.to_str().unwrap()], "radiate nothing"),
     ];
     for (args, expected) in cases {
         let mut all = vec!["pyrometry"];
