@@ -14,6 +14,7 @@ pub mod progress;
 pub mod pyrometry;
 pub mod ron_text;
 pub mod run;
+pub mod series;
 pub mod study;
 pub mod summary;
 pub mod validate;

@@ -36,10 +36,20 @@ enum Command {
     /// Describe a plotfile: levels, boxes, fields with their minima and maxima.
     Info { plotfile: PathBuf },
     /// CSV of a field along a line through the finest data.
+    ///
+    /// One plotfile: columns `x,FIELD` (the axis' name), one row per cell of the finest
+    /// data on the line. Several plotfiles (same domain): columns
+    /// `position,t=TIME1,t=TIME2,...`, one row per cell centre of the finest grid among
+    /// them, each column the finest data of its plotfile covering that position, in the
+    /// order given.
     Lineout {
-        plotfile: PathBuf,
+        #[arg(required = true)]
+        plotfiles: Vec<PathBuf>,
         #[arg(long)]
         field: String,
+        /// Also draw the curves (one per plotfile, with their times) into this PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
         /// The line's direction.
         #[arg(long, default_value = "x")]
         axis: String,
@@ -291,8 +301,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Lineout {
-            plotfile,
+            plotfiles,
             field,
+            plot,
             axis,
             through,
         } => {
@@ -302,12 +313,31 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 "z" => 2,
                 other => return Err(format!("--axis must be x, y or z, not `{other}`").into()),
             };
-            let pf = amr::plotfile::read_plotfile(&plotfile).map_err(|e| e.to_string())?;
-            let points = lineout(&pf, &field, axis, &through)?;
             let name = ["x", "y", "z"][axis];
-            println!("{name},{field}");
-            for (x, v) in points {
-                println!("{x:.17e},{v:.17e}");
+            let mut pfs = Vec::new();
+            for p in &plotfiles {
+                let pf = amr::plotfile::read_plotfile(p).map_err(|e| format!("{}: {e}", p.display()))?;
+                pfs.push((p.display().to_string(), pf));
+            }
+            if pfs.len() == 1 && plot.is_none() {
+                let points = lineout(&pfs[0].1, &field, axis, &through)?;
+                println!("{name},{field}");
+                for (x, v) in points {
+                    println!("{x:.17e},{v:.17e}");
+                }
+                return Ok(());
+            }
+            let series = apps::series::lineout_series(&pfs, &field, axis, &through)?;
+            if pfs.len() == 1 {
+                println!("{name},{field}");
+                for (x, v) in lineout(&pfs[0].1, &field, axis, &through)? {
+                    println!("{x:.17e},{v:.17e}");
+                }
+            } else {
+                print!("{}", apps::series::csv(&series));
+            }
+            if let Some(png) = plot {
+                apps::image::write_png(&png, &apps::series::chart(&series, &field, name))?;
             }
             Ok(())
         }

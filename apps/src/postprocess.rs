@@ -54,6 +54,14 @@ pub fn info(pf: &Plotfile) -> String {
 /// `(coordinate, value)` pairs in increasing coordinate. A cell of a coarse level is
 /// left out where a finer level covers it.
 pub fn lineout(pf: &Plotfile, field: &str, axis: usize, through: &[f64]) -> Result<Vec<(f64, f64)>, String> {
+    Ok(lineout_cells(pf, field, axis, through)?
+        .into_iter()
+        .map(|(x, _, v)| (x, v))
+        .collect())
+}
+
+/// [`lineout`] with each cell's width along the line: `(centre, width, value)`.
+pub fn lineout_cells(pf: &Plotfile, field: &str, axis: usize, through: &[f64]) -> Result<Vec<(f64, f64, f64)>, String> {
     let c = pf
         .field_index(field)
         .ok_or_else(|| format!("no field `{field}`; the plotfile has: {}", pf.names.join(", ")))?;
@@ -99,7 +107,7 @@ pub fn lineout(pf: &Plotfile, field: &str, axis: usize, through: &[f64]) -> Resu
                 }
                 let x = pf.prob_lo[axis] + (i as f64 + 0.5) * level.dx[axis];
                 let q = [p[0] - b.lo[0], p[1] - b.lo[1], p[2] - b.lo[2]];
-                out.push((x, a[[c, q[2] as usize, q[1] as usize, q[0] as usize]]));
+                out.push((x, level.dx[axis], a[[c, q[2] as usize, q[1] as usize, q[0] as usize]]));
             }
         }
     }
