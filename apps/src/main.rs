@@ -58,8 +58,14 @@ enum Command {
         through: Vec<f64>,
     },
     /// A PNG image of a field of a 2-D (or the mid-plane of a 3-D) plotfile.
+    ///
+    /// Several plotfiles give one image each, numbered 0000, 0001, ... in the order
+    /// given: --output must then contain `{}`, which the frame number replaces
+    /// (`-o frames/schlieren_{}.png`), or be an existing directory, which gets
+    /// `frame0000.png`, `frame0001.png`, ...
     Plot {
-        plotfile: PathBuf,
+        #[arg(required = true)]
+        plotfiles: Vec<PathBuf>,
         #[arg(long)]
         field: String,
         /// Colour by log10 of the field.
@@ -342,7 +348,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Plot {
-            plotfile,
+            plotfiles,
             field,
             log,
             grids,
@@ -350,15 +356,19 @@ fn run(cli: Cli) -> Result<(), Failure> {
             k,
             output,
         } => {
-            let pf = amr::plotfile::read_plotfile(&plotfile).map_err(|e| e.to_string())?;
+            let outputs = apps::series::frame_paths(&output, plotfiles.len())?;
             let options = apps::image::PlotOptions {
                 field,
                 log,
                 grids,
                 schlieren: schlieren.then_some(k),
             };
-            let img = apps::image::render(&pf, &options)?;
-            Ok(apps::image::write_png(&output, &img)?)
+            for (plotfile, output) in plotfiles.iter().zip(&outputs) {
+                let pf = amr::plotfile::read_plotfile(plotfile).map_err(|e| e.to_string())?;
+                let img = apps::image::render(&pf, &options)?;
+                apps::image::write_png(output, &img)?;
+            }
+            Ok(())
         }
         Command::Compare {
             a,

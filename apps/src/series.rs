@@ -201,3 +201,26 @@ pub fn chart(s: &Series, field: &str, axis_name: &str) -> Image {
     );
     img
 }
+
+/// The files `amr plot` writes for `n` plotfiles: `output` itself for one; for several,
+/// `output` with its first `{}` replaced by the frame number 0000, 0001, ... (in the
+/// order of the plotfiles), or, when `output` is an existing directory,
+/// `output/frame0000.png`, ...; anything else is refused.
+pub fn frame_paths(output: &std::path::Path, n: usize) -> Result<Vec<std::path::PathBuf>, String> {
+    if n == 1 {
+        return Ok(vec![output.to_path_buf()]);
+    }
+    let text = output.to_string_lossy();
+    if text.contains("{}") {
+        Ok((0..n)
+            .map(|i| text.replacen("{}", &format!("{i:04}"), 1).into())
+            .collect())
+    } else if output.is_dir() {
+        Ok((0..n).map(|i| output.join(format!("frame{i:04}.png"))).collect())
+    } else {
+        Err(format!(
+            "with {n} plotfiles, --output must contain `{{}}` (the frame number, e.g. \
+             frames/schlieren_{{}}.png) or be an existing directory, not `{text}`"
+        ))
+    }
+}

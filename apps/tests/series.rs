@@ -1,7 +1,8 @@
 //! `amr lineout` over a series of plotfiles: known linear profiles at three times (one
 //! of them two-level) give exactly the expected CSV at the cell centres of the finest
 //! grid, with the times in the header; `--plot` writes a PNG with one curve colour per
-//! plotfile; plotfiles of different domains are refused, naming them.
+//! plotfile; plotfiles of different domains are refused, naming them. `amr plot` over
+//! several plotfiles writes numbered frames.
 
 use amr::comm::Comm;
 use amr::geometry::{Geometry, IndexBox};
@@ -217,4 +218,51 @@ fn different_domains_are_refused_by_name() {
         err.contains("different domains") && err.contains(a) && err.contains(b),
         "{err}"
     );
+}
+
+/// `amr plot` over two plotfiles with `-o DIR/s_{}.png`: frames `s_0000.png` and
+/// `s_0001.png`, both decoding, of their plotfiles' own sizes (98 x 80 and 106 x 80)
+/// and pixels; into an existing directory: `frame0000.png`, `frame0001.png`.
+/// Without `{}` (and not a directory) two plotfiles are refused with exit 1.
+#[test]
+fn plot_over_a_series_writes_numbered_frames() {
+    let dir = scratch("frames");
+    let paths = three_plotfiles(&dir);
+    let (a, b) = (paths[0].to_str().unwrap(), paths[1].to_str().unwrap());
+    let pattern = dir.join("s_{}.png");
+    let out = amr(&[
+        "plot",
+        a,
+        b,
+        "--field",
+        "pressure",
+        "--schlieren",
+        "-o",
+        pattern.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let (w0, h0, p0) = read_png(&dir.join("s_0000.png"));
+    let (w1, h1, p1) = read_png(&dir.join("s_0001.png"));
+    // The one-level 8 x 4 plotfile and the two-level one (16 x 8 finest grid) give
+    // images of their own finest resolution plus the colour bar: measured 98 x 80 and
+    // 106 x 80.
+    eprintln!("frames {w0} x {h0} and {w1} x {h1}");
+    assert_eq!(h0, h1);
+    assert!(w1 > w0, "{w0} {w1}");
+    assert_ne!(p0, p1);
+    assert!(!dir.join("s_0002.png").exists());
+
+    let frames = dir.join("frames");
+    std::fs::create_dir(&frames).unwrap();
+    let out = amr(&["plot", a, b, "--field", "pressure", "-o", frames.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for (name, w) in [("frame0000.png", w0), ("frame0001.png", w1)] {
+        assert_eq!(read_png(&frames.join(name)).0, w, "{name}");
+    }
+
+    let flat = dir.join("one.png");
+    let out = amr(&["plot", a, b, "--field", "pressure", "-o", flat.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("{}"), "{}", stderr(&out));
+    assert!(!flat.exists());
 }
