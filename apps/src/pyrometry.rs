@@ -312,8 +312,6 @@ pub const HEIGHT: usize = 480;
 /// The fitted temperature (blue) and the peak temperature (red) against time, linear
 /// axes from 0 K, drawn by hand with the bitmap font of `amr plot`.
 pub fn chart(rows: &[Row]) -> Image {
-    const BLACK: [u8; 3] = [0, 0, 0];
-    const GREY: [u8; 3] = [215, 215, 215];
     const BLUE: [u8; 3] = [31, 119, 180];
     const RED: [u8; 3] = [214, 39, 40];
     let (left, right, top, bottom) = (100usize, 610usize, 40usize, 420usize);
@@ -332,45 +330,12 @@ pub fn chart(rows: &[Row]) -> Image {
     let px = |t: f64| left as f64 + (t - t0) / (t1 - t0) * (right - left) as f64;
     let py = |v: f64| bottom as f64 - v / y1 * (bottom - top) as f64;
     let mut img = Image::new(WIDTH, HEIGHT, [255, 255, 255]);
-    for i in 0..=4 {
-        let (t, v) = (t0 + (t1 - t0) * i as f64 / 4.0, y1 * i as f64 / 4.0);
-        let (x, y) = (px(t).round() as usize, py(v).round() as usize);
-        for yy in top..bottom {
-            img.set(x, yy, GREY);
-        }
-        for xx in left..right {
-            img.set(xx, y, GREY);
-        }
-        let label = format!("{t:.2e}");
-        let lx = x.saturating_sub(label.len() * 4).min(WIDTH - label.len() * 8);
-        draw_text(&mut img, lx, bottom + 8, &label);
-        let label = format!("{v:.0}");
-        draw_text(
-            &mut img,
-            left.saturating_sub(8 + label.len() * 8),
-            y.saturating_sub(5),
-            &label,
-        );
-    }
-    for x in left..=right {
-        img.set(x, top, BLACK);
-        img.set(x, bottom, BLACK);
-    }
-    for y in top..=bottom {
-        img.set(left, y, BLACK);
-        img.set(right, y, BLACK);
-    }
+    let frame = (left, right, top, bottom);
+    crate::series::linear_axes(&mut img, frame, (t0, t1), (0.0, y1), &|v| format!("{v:.0}"));
     for (peak, colour) in [(true, RED), (false, BLUE)] {
         let value = |r: &Row| if peak { r.peak_temperature } else { r.temperature };
         let points: Vec<(f64, f64)> = rows.iter().map(|r| (px(r.time), py(value(r)))).collect();
-        for w in points.windows(2) {
-            let steps = ((w[1].0 - w[0].0).abs().max((w[1].1 - w[0].1).abs()).ceil() as usize).max(1);
-            for s in 0..=steps {
-                let f = s as f64 / steps as f64;
-                let (x, y) = (w[0].0 + f * (w[1].0 - w[0].0), w[0].1 + f * (w[1].1 - w[0].1));
-                img.set(x.round() as usize, y.round() as usize, colour);
-            }
-        }
+        crate::series::polyline(&mut img, &points, colour, 1);
         for &(x, y) in &points {
             let (x, y) = (x.round() as usize, y.round() as usize);
             for dy in 0..5 {
