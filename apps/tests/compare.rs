@@ -5,48 +5,14 @@
 //! run gives the norms computed here from the plotfiles directly, and `--diff` writes
 //! exactly A - B.
 
+mod support;
+
 use amr::comm::Comm;
 use amr::geometry::{Geometry, IndexBox};
 use amr::plotfile::{read_plotfile, write_plotfile, PlotLevel, PlotMeta, Plotfile};
 use ndarray::Array4;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-/// A test's scratch folder: removed when the test passes, kept when it fails.
-struct Scratch(PathBuf);
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        if !std::thread::panicking() {
-            let _ = std::fs::remove_dir_all(&self.0);
-        }
-    }
-}
-
-impl std::ops::Deref for Scratch {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-fn scratch(name: &str) -> Scratch {
-    let dir = std::env::temp_dir().join(format!("amr-compare-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    Scratch(dir)
-}
-
-fn amr(args: &[&Path]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_amr"))
-        .args(args)
-        .output()
-        .expect("amr runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).to_string()
-}
+use support::{amr, scratch, stderr};
 
 /// `amr compare` with `--json`: its exit code and the parsed comparison.
 fn compare_json(a: &Path, b: &Path, extra: &[&str]) -> (Option<i32>, serde_json::Value) {
