@@ -93,7 +93,9 @@ pub enum LevelEvent {
     /// any finer level steps inside it.
     Stepped { dt: f64 },
     /// A regrid has just rebuilt the level: its new patches were filled by copying old
-    /// data of the level and by prolongation from the coarser level.
+    /// data of the level and by prolongation from the coarser level. Also once on
+    /// every level of the initial hierarchy, right after the initial data filled it
+    /// (not on a restart: a checkpoint holds the state after the passes).
     Regridded,
 }
 

@@ -87,6 +87,9 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &dyn Module, geom:
     let dim = deck.dim();
     match initial.clone() {
         InitialDeck::Regions { background, regions } => {
+            if let Some(painted) = physics.paint_regions(&background, &regions, dim) {
+                return painted;
+            }
             let bg = conserved(physics, &background);
             let painted: Vec<(ShapeDeck, Vec<f64>)> = regions
                 .iter()

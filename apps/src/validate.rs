@@ -189,6 +189,9 @@ fn validate_boundaries(deck: &Deck, dim: usize) -> Result<(), Refusal> {
                         if points.is_empty() {
                             return refuse(field, "Inflow needs at least one timed state");
                         }
+                        if !modules::of(&deck.physics).has_inflow() {
+                            return refuse(field, "Inflow is not available with this physics module");
+                        }
                         for (n, p) in points.iter().enumerate() {
                             if n > 0 && !(p.time > points[n - 1].time) {
                                 return refuse(format!("{field}.{n}.time"), "times must increase");

@@ -4,4 +4,5 @@
 pub mod euler;
 pub mod line_sweep;
 pub mod materials;
+pub mod multi;
 pub mod solid;

@@ -42,7 +42,7 @@ use crate::geometry::{Geometry, IndexBox};
 use crate::integrator::{StepFailure, StepWork};
 use crate::level::Level;
 use crate::patch::Patch;
-use crate::physics::PhysicsModule;
+use crate::physics::{LevelEvent, PhysicsModule};
 use crate::tagging::NamedCriterion;
 use crate::timers::PhaseTimers;
 use diagnostics::Activity;
@@ -208,7 +208,9 @@ impl<'a> Hierarchy<'a> {
 
     /// Builds the initial hierarchy: level 0 on the domain, then each finer level from
     /// the tags of the one below, each initialised by `init` (cell averages of the
-    /// initial data), and finally averaged down so that the levels agree.
+    /// initial data) and then passed through the module's `Regridded` level passes (the
+    /// level was just built, as a regrid builds one), and finally averaged down so that
+    /// the levels agree.
     pub fn new(
         geom0: Geometry,
         params: RefinementParams,
@@ -225,6 +227,7 @@ impl<'a> Hierarchy<'a> {
         let mut level0 = h.new_level(0, &boxes);
         init(&mut level0);
         h.levels.push(h.wrap_level(level0, 0.0));
+        h.run_level_passes(0, LevelEvent::Regridded, 0.0)?;
         for l in 0..h.params.max_level {
             h.fill_ghosts(l, 0.0);
             let tags = h.tag_level(l, 0.0)?;
@@ -236,6 +239,7 @@ impl<'a> Hierarchy<'a> {
             init(&mut level);
             h.levels.push(h.wrap_level(level, 0.0));
             h.rebuild_links(l + 1)?;
+            h.run_level_passes(l + 1, LevelEvent::Regridded, 0.0)?;
         }
         for l in (1..h.levels.len()).rev() {
             h.average_down(l);

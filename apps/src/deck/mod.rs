@@ -240,6 +240,33 @@ pub enum PhysicsDeck {
     /// Elastoplastic solid dynamics of one material (`physics::solid`). States name
     /// the material by its `name`.
     Solid { material: MaterialDeck },
+    /// Several materials with sharp interfaces (`physics::multi`): level sets and the
+    /// Riemann ghost-fluid method. `void_pressure` (default 0) is the pressure of void
+    /// and the least pressure two materials in contact keep before they separate.
+    MultiMaterial {
+        materials: Vec<MaterialEntry>,
+        #[serde(default)]
+        void_pressure: f64,
+    },
+}
+
+/// One material of a `MultiMaterial` deck: its name (states name it) and its model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialEntry {
+    pub name: String,
+    pub model: PhaseDeck,
+}
+
+/// The model of a material of a `MultiMaterial` deck.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum PhaseDeck {
+    /// A stiffened gas (ideal when `p_inf` is 0, the default).
+    Gas {
+        gamma: f64,
+        #[serde(default)]
+        p_inf: f64,
+    },
 }
 
 /// A primitive state of one material.

@@ -14,7 +14,8 @@
 //! here its `mod` line and one arm of [`of`]. Validation, setups and the driver need no
 //! change.
 
-use crate::deck::{PhysicsDeck, StateDeck, TimedState};
+use crate::deck::{PhysicsDeck, RegionDeck, StateDeck, TimedState};
+use crate::problems::InitialState;
 use crate::validate::Refusal;
 use amr::boundary::BoundaryCondition;
 use amr::physics::PhysicsModule;
@@ -25,6 +26,7 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 mod euler;
+mod multi;
 mod solid;
 
 pub use solid::MaterialDeck;
@@ -34,6 +36,13 @@ pub fn of(physics: &PhysicsDeck) -> Box<dyn ModuleDeck + '_> {
     match physics {
         PhysicsDeck::Euler { materials } => Box::new(euler::EulerDeck(materials)),
         PhysicsDeck::Solid { material } => Box::new(solid::SolidDeck(material)),
+        PhysicsDeck::MultiMaterial {
+            materials,
+            void_pressure,
+        } => Box::new(multi::MultiDeck {
+            materials,
+            void_pressure: *void_pressure,
+        }),
     }
 }
 
@@ -60,6 +69,11 @@ pub trait ModuleDeck {
         None
     }
 
+    /// Whether the module has `Inflow` faces (default: yes).
+    fn has_inflow(&self) -> bool {
+        true
+    }
+
     /// The module of a validated section in `dim` dimensions. Cheap (no data): validation
     /// builds one to read its plot fields and criteria, the run another.
     fn build(&self, dim: usize) -> Box<dyn Module>;
@@ -78,6 +92,14 @@ pub trait Module: Any + Send + Sync {
     /// The boundary condition of an `Inflow` face: the listed states (validated),
     /// interpolated in time as the module's variables require.
     fn inflow(&self, points: &[TimedState]) -> BoundaryCondition;
+
+    /// The initial state of a `Regions` initial condition, for a module that places
+    /// its materials its own way (level sets); `None`, the default, paints each point
+    /// with the converted state of the topmost region holding it.
+    fn paint_regions(&self, background: &StateDeck, regions: &[RegionDeck], dim: usize) -> Option<InitialState> {
+        let _ = (background, regions, dim);
+        None
+    }
 }
 
 /// Primitive to conserved state of one material.

@@ -1,0 +1,247 @@
+//! Several materials with sharp interfaces (`physics::multi`) in the program:
+//!
+//! ```text
+//! physics: MultiMaterial(materials: [
+//!     (name: "air", model: Gas(gamma: 1.4)),
+//!     (name: "water", model: Gas(gamma: 4.4, p_inf: 6e8)),
+//! ])
+//! ```
+//!
+//! Materials in the deck's order (the `material` plot field numbers them so). A
+//! `Regions` initial condition places them: each material is where the regions of its
+//! states paint it (later regions on top, the background where none does), its level
+//! set the signed distance to that set.
+//!
+//! Comparisons are written `!(x > 0.0)` on purpose: they also refuse NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::{primitive, Converter, Module, ModuleDeck};
+use crate::deck::{PhaseDeck, RegionDeck, ShapeDeck, StateDeck, TimedState};
+use crate::problems::InitialState;
+use crate::validate::{refuse, Refusal};
+use amr::boundary::BoundaryCondition;
+use amr::physics::PhysicsModule;
+use physics::euler::eos::StiffenedGas;
+use physics::euler::Primitive;
+use physics::multi::phase::{GasPhase, Phase};
+use physics::multi::MultiMaterial;
+use std::sync::Arc;
+
+/// What a level set holds where its material fills the whole domain or none of it:
+/// farther than any interface could be.
+const FAR: f64 = 1e30;
+
+/// The deck's `MultiMaterial` section.
+pub struct MultiDeck<'a> {
+    pub materials: &'a [crate::deck::MaterialEntry],
+    pub void_pressure: f64,
+}
+
+impl MultiDeck<'_> {
+    fn index(&self, name: &str) -> Option<usize> {
+        self.materials.iter().position(|m| m.name == name)
+    }
+}
+
+impl ModuleDeck for MultiDeck<'_> {
+    fn validate(&self) -> Result<(), Refusal> {
+        if self.materials.is_empty() {
+            return refuse("physics.materials", "lists no material");
+        }
+        for (n, m) in self.materials.iter().enumerate() {
+            let field = format!("physics.materials.{n}");
+            if m.name.is_empty() || m.name == "void" || m.name.contains(['.', ' ']) {
+                return refuse(
+                    format!("{field}.name"),
+                    "must be a non-empty word other than `void`, without dots or spaces",
+                );
+            }
+            if self.materials[..n].iter().any(|o| o.name == m.name) {
+                return refuse(format!("{field}.name"), format!("`{}` is listed twice", m.name));
+            }
+            match &m.model {
+                PhaseDeck::Gas { gamma, p_inf } => {
+                    if !(*gamma > 1.0 && gamma.is_finite()) {
+                        return refuse(format!("{field}.model.gamma"), "must be greater than 1");
+                    }
+                    if !(*p_inf >= 0.0 && p_inf.is_finite()) {
+                        return refuse(format!("{field}.model.p_inf"), "must be zero or positive");
+                    }
+                }
+            }
+        }
+        if !self.void_pressure.is_finite() {
+            return refuse("physics.void_pressure", "must be a finite number");
+        }
+        Ok(())
+    }
+
+    fn validate_state(&self, s: &StateDeck, field: &str) -> Result<(), Refusal> {
+        let Some(m) = self.index(&s.material) else {
+            let known: Vec<&str> = self.materials.iter().map(|m| m.name.as_str()).collect();
+            return refuse(
+                format!("{field}.material"),
+                format!("`{}` is not among physics.materials {known:?}", s.material),
+            );
+        };
+        let PhaseDeck::Gas { p_inf, .. } = self.materials[m].model;
+        if !(s.pressure + p_inf > 0.0 && s.pressure.is_finite()) {
+            return refuse(
+                format!("{field}.pressure"),
+                format!(
+                    "is {}; it must exceed -p_inf = {} of `{}`",
+                    s.pressure, -p_inf, s.material
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    /// Not yet: an inflow face would need the level sets continued into its ghost
+    /// cells, not set.
+    fn has_inflow(&self) -> bool {
+        false
+    }
+
+    fn build(&self, dim: usize) -> Box<dyn Module> {
+        let phases: Vec<Arc<dyn Phase>> = self
+            .materials
+            .iter()
+            .map(|m| match m.model {
+                PhaseDeck::Gas { gamma, p_inf } => {
+                    Arc::new(GasPhase::new(&m.name, StiffenedGas { gamma, p_inf }, dim)) as Arc<dyn Phase>
+                }
+            })
+            .collect();
+        Box::new(MultiModule {
+            multi: MultiMaterial::new(dim, phases, self.void_pressure),
+            names: self.materials.iter().map(|m| m.name.clone()).collect(),
+        })
+    }
+}
+
+/// The module with the names of its materials, by which states name them.
+struct MultiModule {
+    multi: MultiMaterial,
+    names: Vec<String>,
+}
+
+impl MultiModule {
+    fn index(&self, name: &str) -> usize {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .expect("validated material name")
+    }
+}
+
+/// Every material's conserved state of the primitive states `w[m]`, then the level
+/// sets `distance`: the state vector of a cell.
+fn assemble(phases: &[Arc<dyn Phase>], w: &[Primitive], distance: &[f64]) -> Vec<f64> {
+    let mut u = Vec::new();
+    for (phase, w) in phases.iter().zip(w) {
+        let mut own = vec![0.0; phase.solver().components().len()];
+        phase.conserved(w, &mut own);
+        u.extend(own);
+    }
+    u.extend_from_slice(distance);
+    u
+}
+
+impl Module for MultiModule {
+    fn module(&self) -> &dyn PhysicsModule {
+        &self.multi
+    }
+
+    /// The whole domain of one material; the other materials hold the same primitive
+    /// state, unused: their level sets put them out of reach.
+    fn converter(&self, material: &str) -> Converter {
+        let m = self.index(material);
+        let phases = self.multi.phases().to_vec();
+        Arc::new(move |w| {
+            let distance: Vec<f64> = (0..phases.len()).map(|k| if k == m { -FAR } else { FAR }).collect();
+            assemble(&phases, &vec![*w; phases.len()], &distance)
+        })
+    }
+
+    fn inflow(&self, _points: &[TimedState]) -> BoundaryCondition {
+        unreachable!("validated: a multi-material deck has no inflow face")
+    }
+
+    fn paint_regions(&self, background: &StateDeck, regions: &[RegionDeck], dim: usize) -> Option<InitialState> {
+        let regions: Vec<(ShapeDeck, usize, Primitive)> = regions
+            .iter()
+            .map(|r| (r.shape.clone(), self.index(&r.state.material), primitive(&r.state)))
+            .collect();
+        let background = (self.index(&background.material), primitive(background));
+        // Where a material is not painted, it holds the state of its last region (the
+        // background's if it has none): a physical state for its ghost values to start
+        // from.
+        let elsewhere: Vec<Primitive> = (0..self.names.len())
+            .map(|m| regions.iter().rev().find(|r| r.1 == m).map_or(background.1, |r| r.2))
+            .collect();
+        let painter = Painter {
+            phases: self.multi.phases().to_vec(),
+            regions,
+            background,
+            elsewhere,
+            dim,
+        };
+        Some(Arc::new(move |x| painter.at(x)))
+    }
+}
+
+/// The initial state of a `Regions` deck: which material paints each point, and every
+/// material's signed distance.
+struct Painter {
+    phases: Vec<Arc<dyn Phase>>,
+    regions: Vec<(ShapeDeck, usize, Primitive)>,
+    background: (usize, Primitive),
+    elsewhere: Vec<Primitive>,
+    dim: usize,
+}
+
+impl Painter {
+    fn at(&self, x: [f64; 3]) -> Vec<f64> {
+        let nm = self.phases.len();
+        let d: Vec<f64> = self
+            .regions
+            .iter()
+            .map(|r| signed_distance(&r.0, x, self.dim))
+            .collect();
+        // The part region r paints (what no later region covers), and each material's
+        // union of its parts; the background is what no region covers. Signed
+        // distances compose by min (union) and max (intersection), exact in sign and
+        // near the surfaces; the reinitialisation at the start makes them distances.
+        let mut distance = vec![FAR; nm];
+        for (r, region) in self.regions.iter().enumerate() {
+            let part = d[r..].iter().skip(1).fold(d[r], |acc, later| acc.max(-later));
+            distance[region.1] = distance[region.1].min(part);
+        }
+        let uncovered = -d.iter().copied().fold(FAR, f64::min);
+        distance[self.background.0] = distance[self.background.0].min(uncovered);
+        let mut w = self.elsewhere.clone();
+        match d.iter().rposition(|&v| v < 0.0) {
+            Some(r) => w[self.regions[r].1] = self.regions[r].2,
+            None => w[self.background.0] = self.background.1,
+        }
+        assemble(&self.phases, &w, &distance)
+    }
+}
+
+/// The signed distance from `x` to `shape` (negative inside), exact for each shape.
+fn signed_distance(shape: &ShapeDeck, x: [f64; 3], dim: usize) -> f64 {
+    match shape {
+        ShapeDeck::HalfSpace { axis, above } => above - x[*axis],
+        ShapeDeck::Sphere { center, radius } => {
+            (0..dim).map(|d| (x[d] - center[d]).powi(2)).sum::<f64>().sqrt() - radius
+        }
+        ShapeDeck::Box { lo, hi } => {
+            // Per axis, the distance outside the slab (positive) or inside (negative).
+            let q: Vec<f64> = (0..dim).map(|d| (lo[d] - x[d]).max(x[d] - hi[d])).collect();
+            let outside = q.iter().map(|v| v.max(0.0).powi(2)).sum::<f64>().sqrt();
+            let inside = q.iter().copied().fold(f64::NEG_INFINITY, f64::max).min(0.0);
+            outside + inside
+        }
+    }
+}

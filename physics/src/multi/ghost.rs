@@ -1,0 +1,243 @@
+//! The ghost-fluid pass: each material's state beyond its interface, from the
+//! Riemann problem across it (the Riemann ghost-fluid method, SI 3 of the paper).
+//!
+//! For material m, the cells just outside it (m's level set positive, a face neighbour
+//! inside m) take m's star state: the Riemann problem along the level set's normal
+//! between m's state (the average of its neighbours inside m, weighted by how far each
+//! lies against the normal) and the state of the material present in the cell, or the
+//! void's pressure where none is. Its density is the one m's own wave leaves, its
+//! normal velocity the interface's, its tangential velocity m's: the interface
+//! condition each material's own solver then sees through its stencil. Where the star
+//! pressure would be below the void's (tension), the materials separate: the cell is
+//! treated as void for m. Cells further out get the star states carried outward along
+//! the normal (Jacobi steps of n . grad q = 0, upwind in the level set).
+//!
+//! Twice: before every RK stage on the cells the material's stencil reads
+//! ([`fill_stage`], into the copy its solver gets: the interface condition follows the
+//! states within the step, as the ghost-fluid method needs where they change fast),
+//! and after every step as a level pass ([`populate`]), storing the extension as far
+//! out as the ghost width reaches, from which the next step's far ghost cells start.
+//! Every value depends on cells at most the ghost width away (one for the star state,
+//! one per extension step): a patch computes exactly what the same work over the whole
+//! level would, on any patch layout.
+
+use super::cells::{grown, Cells};
+use super::levelset::normal;
+use super::riemann::{against_pressure, solve};
+use super::MultiMaterial;
+use crate::euler::Primitive;
+use amr::geometry::IndexBox;
+use amr::patch::Patch;
+use amr::physics::{PatchGeometry, PhysicsModule};
+
+/// The weighted mean of primitive states.
+fn mean(states: impl Iterator<Item = (f64, Primitive)>) -> Option<Primitive> {
+    let mut sum = Primitive {
+        rho: 0.0,
+        velocity: [0.0; 3],
+        p: 0.0,
+    };
+    let mut total = 0.0;
+    for (w, s) in states {
+        total += w;
+        sum.rho += w * s.rho;
+        sum.p += w * s.p;
+        for d in 0..3 {
+            sum.velocity[d] += w * s.velocity[d];
+        }
+    }
+    (total > 0.0).then(|| Primitive {
+        rho: sum.rho / total,
+        velocity: sum.velocity.map(|v| v / total),
+        p: sum.p / total,
+    })
+}
+
+/// Sets every material's ghost values on the valid cells of `state` (whose ghost
+/// cells hold the level's values): the pass after each step, reaching as far from the
+/// interface as the ghost width allows, so that the stored ghost values the next step
+/// starts from are the extension of the new interface states.
+pub fn populate(module: &MultiMaterial, state: &mut Patch, geom: &PatchGeometry) {
+    let cells = Cells::of(state.grown());
+    let material = module.materials_present(state, &cells);
+    let reach = module.ghost_width() - 1;
+    for m in 0..module.phases.len() {
+        if !module.active(state, &cells, m, geom) {
+            continue;
+        }
+        let values = fill_material(module, state, &cells, &material, m, geom, reach, reach);
+        store(
+            module,
+            m,
+            &values,
+            &cells,
+            state.valid,
+            state.data.as_slice_mut().expect("contiguous"),
+            module.offsets[m],
+        );
+    }
+}
+
+/// Material m's ghost values for one RK stage, written into `own` (m's components of
+/// `state` as a patch of their own) on every cell its solver's stencil reads from the
+/// valid cells: the star states of the stage's own states, so that the interface
+/// condition follows the states within the step.
+pub fn fill_stage(
+    module: &MultiMaterial,
+    state: &Patch,
+    material: &[i32],
+    m: usize,
+    geom: &PatchGeometry,
+    own: &mut Patch,
+) {
+    let cells = Cells::of(state.grown());
+    let reach = module.ghost_width() - 1;
+    let stencil = own_stencil(module, m);
+    let values = fill_material(module, state, &cells, material, m, geom, reach, reach - stencil);
+    let region = grown(state.valid, module.dim, stencil);
+    store(
+        module,
+        m,
+        &values,
+        &cells,
+        region,
+        own.data.as_slice_mut().expect("contiguous"),
+        0,
+    );
+}
+
+/// How far material m's solver reads beyond the valid cells.
+fn own_stencil(module: &MultiMaterial, m: usize) -> i64 {
+    module.phases[m].solver().ghost_width()
+}
+
+/// Writes the conserved form of `values` (where set) on `region` into the components
+/// of material m starting at `first` of the storage `data` over `cells`.
+fn store(
+    module: &MultiMaterial,
+    m: usize,
+    values: &[Option<Primitive>],
+    cells: &Cells,
+    region: IndexBox,
+    data: &mut [f64],
+    first: usize,
+) {
+    let phase = &*module.phases[m];
+    let mut u = vec![0.0; phase.solver().components().len()];
+    for (_, o) in cells.each(region) {
+        if let Some(w) = values[o] {
+            phase.conserved(&w, &mut u);
+            for (c, v) in u.iter().enumerate() {
+                data[(first + c) * cells.len + o] = *v;
+            }
+        }
+    }
+}
+
+/// Material m's ghost states over the grown box (`None` where the pass sets none: inside
+/// m, and where neither a star state nor the extension reaches).
+///
+/// Star states on the cells `reach` or fewer from the valid box, then `steps`
+/// extension steps, each computing one cell less far out: the values are exact (those
+/// of the same steps over the whole level) up to `reach - steps` cells out.
+#[allow(clippy::too_many_arguments)]
+fn fill_material(
+    module: &MultiMaterial,
+    state: &Patch,
+    cells: &Cells,
+    material: &[i32],
+    m: usize,
+    geom: &PatchGeometry,
+    reach: i64,
+    steps: i64,
+) -> Vec<Option<Primitive>> {
+    let dim = module.dim;
+    let phase = &*module.phases[m];
+    let data = state.data.as_slice().expect("patch data is contiguous");
+    let phi = &data[module.levelset(m) * cells.len..(module.levelset(m) + 1) * cells.len];
+    let primitive_of = |k: usize, o: usize| {
+        let (off, n) = (module.offsets[k], module.phases[k].solver().components().len());
+        let u: Vec<f64> = (0..n).map(|c| data[(off + c) * cells.len + o]).collect();
+        module.phases[k].primitive(&u)
+    };
+    let mine = m as i32;
+    let mut ghost: Vec<Option<Primitive>> = vec![None; cells.len];
+    let mut fixed = vec![false; cells.len];
+
+    // Star states on the cells beside m.
+    for (_, o) in cells.each(grown(state.valid, dim, reach)) {
+        if material[o] == mine {
+            continue;
+        }
+        let n = normal(phi, cells, o, dim, geom.dx);
+        let inside: Vec<(f64, usize)> = (0..dim)
+            .flat_map(|d| [(d, -1.0), (d, 1.0)])
+            .filter_map(|(d, sign)| {
+                let y = if sign > 0.0 {
+                    o + cells.stride[d]
+                } else {
+                    o - cells.stride[d]
+                };
+                (material[y] == mine).then_some(((-sign * n[d]).max(0.0), y))
+            })
+            .collect();
+        if inside.is_empty() {
+            continue;
+        }
+        let weighted = inside.iter().any(|(w, _)| *w > 0.0);
+        let w_m = mean(
+            inside
+                .iter()
+                .map(|&(w, y)| (if weighted { w } else { 1.0 }, primitive_of(m, y))),
+        )
+        .expect("at least one neighbour inside m");
+        let un_m: f64 = (0..dim).map(|d| w_m.velocity[d] * n[d]).sum();
+        let side_m = phase.side(&w_m);
+        let contact = (material[o] >= 0).then(|| {
+            let k = material[o] as usize;
+            let w_o = primitive_of(k, o);
+            let un_o: f64 = (0..dim).map(|d| w_o.velocity[d] * n[d]).sum();
+            solve(&side_m, un_m, &module.phases[k].side(&w_o), un_o)
+        });
+        let (p, un, rho) = match contact {
+            Some(star) if star.p >= module.void_pressure => (star.p, star.u, star.rho_left),
+            _ => {
+                let (un, rho) = against_pressure(&side_m, un_m, module.void_pressure);
+                (module.void_pressure, un, rho)
+            }
+        };
+        let mut velocity = w_m.velocity;
+        for d in 0..dim {
+            velocity[d] += (un - un_m) * n[d];
+        }
+        let star = Primitive { rho, velocity, p };
+        if phase.admissible(&star) {
+            ghost[o] = Some(star);
+            fixed[o] = true;
+        }
+    }
+
+    // The extension outward, one cell per step.
+    for step in 0..steps {
+        let region = grown(state.valid, dim, reach - 1 - step);
+        let previous = ghost.clone();
+        for (_, o) in cells.each(region) {
+            if material[o] == mine || fixed[o] {
+                continue;
+            }
+            let upwind = (0..dim)
+                .flat_map(|d| [o - cells.stride[d], o + cells.stride[d]])
+                .filter_map(|y| {
+                    let closer = phi[o] - phi[y];
+                    (closer > 0.0 && material[y] != mine).then(|| {
+                        let value = previous[y].unwrap_or_else(|| primitive_of(m, y));
+                        (closer, value)
+                    })
+                });
+            if let Some(w) = mean(upwind).filter(|w| phase.admissible(w)) {
+                ghost[o] = Some(w);
+            }
+        }
+    }
+    ghost
+}

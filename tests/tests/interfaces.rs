@@ -1,0 +1,253 @@
+//! Sharp material interfaces (`physics::multi`: level sets and the Riemann ghost-fluid
+//! method) on two-material shock tubes against the exact solution, whose star states
+//! are listed in ../shared/references/multimaterial.md: the plateaus between the waves,
+//! the fronts, and the interface, which the level set must place where the exact
+//! contact is.
+
+use verification::exact_riemann::{ExactRiemann, GasState, Wave};
+use verification::harness::{composite_field_1d, l1, mean_over, run};
+
+/// A tube: its deck and exact initial states.
+struct Tube {
+    deck: &'static str,
+    left: GasState,
+    right: GasState,
+    x0: f64,
+    t: f64,
+}
+
+/// What a run measured against the exact solution.
+#[derive(Debug)]
+struct Measured {
+    /// Largest relative error of the mean density, velocity and pressure over each of
+    /// the two star regions (three cells kept clear of every wave) that is wider than
+    /// that.
+    plateau: f64,
+    /// The interface (where the `material` field changes) from the exact contact, in
+    /// cells.
+    interface_cells: f64,
+    /// The largest distance of a shock front (its half-jump crossing in density) from
+    /// the exact shock, in cells.
+    front_cells: f64,
+    /// L1 density error.
+    l1_density: f64,
+}
+
+fn gas(rho: f64, u: f64, p: f64, gamma: f64, p_inf: f64) -> GasState {
+    GasState {
+        rho,
+        u,
+        p,
+        gamma,
+        p_inf,
+    }
+}
+
+/// Where a 1-D profile first changes from below `level` to above it (or back) in
+/// [a, b], linear between cell centres.
+fn crossing(profile: &[(f64, f64, f64)], level: f64, a: f64, b: f64) -> Option<f64> {
+    let c: Vec<(f64, f64)> = profile
+        .iter()
+        .map(|c| (0.5 * (c.0 + c.1), c.2))
+        .filter(|c| c.0 >= a && c.0 <= b)
+        .collect();
+    c.windows(2)
+        .find(|w| (w[0].1 - level) * (w[1].1 - level) <= 0.0 && w[0].1 != w[1].1)
+        .map(|w| w[0].0 + (level - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
+}
+
+fn measure(tube: &Tube, name: &str, overrides: &[&str]) -> Measured {
+    let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let out = run(tube.deck, name, &overrides);
+    assert_eq!(out.summary.final_time, tube.t, "the run must end exactly at t");
+    let exact = ExactRiemann::new(tube.left, tube.right);
+    let rho = composite_field_1d(&out, "density");
+    let u = composite_field_1d(&out, "x_velocity");
+    let p = composite_field_1d(&out, "pressure");
+    let material = composite_field_1d(&out, "material");
+    let dx = rho[0].1 - rho[0].0;
+    let at = |speed: f64| tube.x0 + speed * tube.t;
+    let edges = exact.wave_edges();
+    let (left_tail, contact, right_tail) = (at(edges[1]), at(edges[2]), at(edges[3]));
+    let margin = 3.0 * dx;
+    let rel = |value: f64, want: f64| ((value - want) / want).abs();
+    let mut plateau: f64 = 0.0;
+    // A star region narrower than its margins and a few cells (the shocked air of the
+    // water-air tube spans five cells at 200) has no plateau to measure.
+    for (a, b, rho_star) in [
+        (left_tail + margin, contact - margin, exact.rho_star_left()),
+        (contact + margin, right_tail - margin, exact.rho_star_right()),
+    ]
+    .into_iter()
+    .filter(|(a, b, _)| b - a > 2.0 * dx)
+    {
+        plateau = plateau
+            .max(rel(mean_over(&rho, a, b, 1), rho_star))
+            .max(rel(mean_over(&u, a, b, 1), exact.u_star()))
+            .max(rel(mean_over(&p, a, b, 1), exact.p_star()));
+    }
+    let interface = crossing(&material, 0.5, 0.0, 1.0).expect("the materials meet somewhere");
+    let mut front_cells: f64 = 0.0;
+    // Each shock is searched for on its side of the interface, clear of the jump there.
+    for (wave, from, to, ahead, behind) in [
+        (
+            exact.left_wave(),
+            0.0,
+            contact - 2.0 * dx,
+            tube.left.rho,
+            exact.rho_star_left(),
+        ),
+        (
+            exact.right_wave(),
+            contact + 2.0 * dx,
+            1.0,
+            tube.right.rho,
+            exact.rho_star_right(),
+        ),
+    ] {
+        if let Wave::Shock { speed } = wave {
+            if (behind - ahead).abs() < 1e-3 * ahead {
+                continue; // no shock: the helium tube's helium is already at p*
+            }
+            let x = crossing(&rho, 0.5 * (ahead + behind), from, to).expect("the shock is in the domain");
+            front_cells = front_cells.max((x - at(speed)).abs() / dx);
+        }
+    }
+    let n = rho.len();
+    let want: Vec<f64> = exact
+        .cell_averages(tube.x0, tube.t, 0.0, 1.0, n)
+        .iter()
+        .map(|w| w.rho)
+        .collect();
+    let got: Vec<f64> = rho.iter().map(|c| c.2).collect();
+    let m = Measured {
+        plateau,
+        interface_cells: (interface - contact).abs() / dx,
+        front_cells,
+        l1_density: l1(&got, &want, dx),
+    };
+    eprintln!("{}: {m:?}", tube.deck);
+    m
+}
+
+fn check(tube: Tube, plateau: f64, name: &str) -> Measured {
+    check_with(tube, plateau, name, &[])
+}
+
+fn check_with(tube: Tube, plateau: f64, name: &str, overrides: &[&str]) -> Measured {
+    let m = measure(&tube, name, overrides);
+    assert!(
+        m.plateau < plateau,
+        "{}: plateau error {:.3e} above {plateau}",
+        tube.deck,
+        m.plateau
+    );
+    assert!(
+        m.front_cells < 2.0,
+        "{}: a shock is {:.2} cells off",
+        tube.deck,
+        m.front_cells
+    );
+    assert!(
+        m.interface_cells < 1.0,
+        "{}: the interface is {:.2} cells off",
+        tube.deck,
+        m.interface_cells
+    );
+    m
+}
+
+#[test]
+fn gas_gas_tube() {
+    let tube = Tube {
+        deck: "verification/interface_gas_gas.ron",
+        left: gas(1.0, 0.0, 1e5, 1.4, 0.0),
+        right: gas(0.125, 0.0, 1e4, 1.2, 0.0),
+        x0: 0.5,
+        t: 7e-4,
+    };
+    check(tube, 1e-2, "interface-gas-gas");
+}
+
+#[test]
+fn air_helium_tube() {
+    let tube = Tube {
+        deck: "verification/interface_air_helium.ron",
+        left: gas(1.0, 0.0, 1.0, 1.4, 0.0),
+        right: gas(0.125, 0.0, 0.1, 1.667, 0.0),
+        x0: 0.5,
+        t: 0.25,
+    };
+    check(tube, 1e-2, "interface-air-helium");
+}
+
+/// The transmitted shock leaves the interface with the start-up error of a shock
+/// formed at a discontinuity (an entropy layer like wall heating, Menikoff, SIAM J.
+/// Sci. Comput. 15, 1994): its density is 3.5 % low over about eight cells beside the
+/// interface, at any resolution. At 200 cells the shocked gas is ten cells wide; at
+/// 800 it has a plateau beyond that layer.
+#[test]
+fn helium_into_gas_tube() {
+    let tube = Tube {
+        deck: "verification/interface_helium_gas.ron",
+        left: gas(3.175962, 9.434992, 100.0, 1.667, 0.0),
+        right: gas(1.0, 0.0, 1.0, 1.2, 0.0),
+        x0: 0.2,
+        t: 0.045,
+    };
+    check_with(tube, 1e-2, "interface-helium-gas", &["geometry.cells.0=800"]);
+}
+
+/// The strong air shock on water that breaks the original ghost-fluid method.
+#[test]
+fn strong_air_shock_on_water() {
+    let tube = Tube {
+        deck: "verification/interface_air_water_shock.ron",
+        left: gas(0.00596521, 911.8821, 1000.0, 1.4, 0.0),
+        right: gas(1.0, 0.0, 1.0, 7.15, 3309.0),
+        x0: 0.5,
+        t: 7e-4,
+    };
+    check(tube, 1e-2, "interface-air-water-shock");
+}
+
+/// Water-air: the sharp interface must beat the diffuse-interface run of the Euler
+/// module (`water_air.ron`, the materials mixed) at the same resolution in L1 density,
+/// and keep the interface within a cell. The pressure of water is (gamma - 1) rho e -
+/// gamma p_inf with gamma p_inf = 2.6e9 Pa: a 0.1 % error in its energy is 20 % of the
+/// star pressure, so the plateau is held to 5 %.
+#[test]
+fn water_air_tube_beats_the_diffuse_interface() {
+    let left = gas(1000.0, 0.0, 1e9, 4.4, 6e8);
+    let right = gas(50.0, 0.0, 1e5, 1.4, 0.0);
+    let sharp = check(
+        Tube {
+            deck: "verification/interface_water_air.ron",
+            left,
+            right,
+            x0: 0.7,
+            t: 240e-6,
+        },
+        5e-2,
+        "interface-water-air",
+    );
+    let diffuse = run("verification/water_air.ron", "interface-water-air-diffuse", &[]);
+    let exact = ExactRiemann::new(left, right);
+    let rho = composite_field_1d(&diffuse, "density");
+    let want: Vec<f64> = exact
+        .cell_averages(0.7, 240e-6, 0.0, 1.0, rho.len())
+        .iter()
+        .map(|w| w.rho)
+        .collect();
+    let got: Vec<f64> = rho.iter().map(|c| c.2).collect();
+    let diffuse_l1 = l1(&got, &want, 1.0 / rho.len() as f64);
+    eprintln!(
+        "water-air L1(rho): sharp {:.4e}, diffuse {diffuse_l1:.4e}",
+        sharp.l1_density
+    );
+    assert!(
+        sharp.l1_density < diffuse_l1,
+        "sharp {} vs diffuse {diffuse_l1}",
+        sharp.l1_density
+    );
+}
