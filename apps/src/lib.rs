@@ -15,6 +15,7 @@ pub mod pyrometry;
 pub mod ron_text;
 pub mod run;
 pub mod series;
+pub mod shapes;
 pub mod study;
 pub mod summary;
 pub mod validate;

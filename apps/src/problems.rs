@@ -3,14 +3,16 @@
 //! conversions (a material's primitive states to conserved ones, inflow faces); this
 //! file decides what goes where, the same for every module.
 
-use crate::deck::{BoundaryDeck, Deck, InitialDeck, ShapeDeck, StateDeck};
+use crate::deck::{BoundaryDeck, Deck, InitialDeck, StateDeck};
 use crate::modules::{self, primitive, Module};
+use crate::shapes::Shape;
 use amr::boundary::{Boundaries, BoundaryCondition};
 use amr::level::Level;
 use amr::physics::PhysicsModule;
 use amr::Geometry;
 use physics::euler::Primitive;
 use rayon::prelude::*;
+use std::path::Path;
 use std::sync::Arc;
 
 /// The conserved state at a point.
@@ -68,16 +70,6 @@ fn boundary(physics: &dyn Module, bc: &BoundaryDeck) -> BoundaryCondition {
     }
 }
 
-fn inside(shape: &ShapeDeck, x: [f64; 3], dim: usize) -> bool {
-    match shape {
-        ShapeDeck::HalfSpace { axis, above } => x[*axis] > *above,
-        ShapeDeck::Sphere { center, radius } => {
-            (0..dim).map(|d| (x[d] - center[d]).powi(2)).sum::<f64>() < radius * radius
-        }
-        ShapeDeck::Box { lo, hi } => (0..dim).all(|d| x[d] > lo[d] && x[d] < hi[d]),
-    }
-}
-
 fn initial_state(deck: &Deck, physics: &dyn Module, geom: &Geometry) -> InitialState {
     problem_state(deck, &deck.initial, physics, geom)
 }
@@ -91,15 +83,22 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &dyn Module, geom:
                 return painted;
             }
             let bg = conserved(physics, &background);
-            let painted: Vec<(ShapeDeck, Vec<f64>)> = regions
+            // Each shape built once (an image's distance map computed once), then
+            // sampled at every point. The deck was validated, which read the images.
+            let painted: Vec<(Shape, Vec<f64>)> = regions
                 .iter()
-                .map(|r| (r.shape.clone(), conserved(physics, &r.state)))
+                .enumerate()
+                .map(|(n, r)| {
+                    let shape = Shape::build(&r.shape, dim, Path::new(""))
+                        .unwrap_or_else(|e| panic!("initial.regions.{n}.shape: `{}` {}", e.field, e.reason));
+                    (shape, conserved(physics, &r.state))
+                })
                 .collect();
             Arc::new(move |x| {
                 painted
                     .iter()
                     .rev()
-                    .find(|(shape, _)| inside(shape, x, dim))
+                    .find(|(shape, _)| shape.inside(x))
                     .map_or_else(|| bg.clone(), |(_, u)| u.clone())
             })
         }

@@ -7,8 +7,9 @@
 //! Comparisons are written `!(x > 0.0)` on purpose: they also refuse NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use crate::deck::{BoundaryDeck, Deck, InitialDeck, ShapeDeck, StateDeck};
+use crate::deck::{BoundaryDeck, Deck, InitialDeck, StateDeck};
 use crate::modules;
+use std::path::Path;
 
 /// Why a deck is refused: the dotted path of the field and the reason.
 #[derive(Clone, Debug, PartialEq)]
@@ -213,23 +214,9 @@ fn validate_initial(deck: &Deck, dim: usize) -> Result<(), Refusal> {
             for (n, r) in regions.iter().enumerate() {
                 let field = format!("initial.regions.{n}");
                 validate_state(deck, dim, &r.state, &format!("{field}.state"))?;
-                match &r.shape {
-                    ShapeDeck::HalfSpace { axis, .. } if *axis >= dim => {
-                        return refuse(format!("{field}.shape.axis"), format!("must be below {dim}"));
-                    }
-                    ShapeDeck::Sphere { center, radius } => {
-                        if center.len() != dim {
-                            return refuse(format!("{field}.shape.center"), format!("needs {dim} entries"));
-                        }
-                        if !(*radius > 0.0) {
-                            return refuse(format!("{field}.shape.radius"), "must be positive");
-                        }
-                    }
-                    ShapeDeck::Box { lo, hi } if lo.len() != dim || hi.len() != dim => {
-                        return refuse(format!("{field}.shape"), format!("lo and hi need {dim} entries"));
-                    }
-                    _ => {}
-                }
+                // Image names are absolute once the deck is loaded (`parse_deck`).
+                crate::shapes::validate(&r.shape, dim, Path::new(""))
+                    .map_err(|e| e.within(&format!("{field}.shape")))?;
             }
         }
         InitialDeck::EntropyWave {

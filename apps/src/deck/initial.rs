@@ -1,6 +1,7 @@
 //! The initial conditions a deck can ask for (set up by [`crate::problems`]).
 
 use super::StateDeck;
+use crate::shapes::ShapeDeck;
 use serde::{Deserialize, Serialize};
 
 /// Initial conditions (the problem setups of [`crate::problems`]).
@@ -125,13 +126,14 @@ pub struct RegionDeck {
     pub state: StateDeck,
 }
 
-/// Where a region lies.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum ShapeDeck {
-    /// Every point with coordinate `axis` above `above`.
-    HalfSpace { axis: usize, above: f64 },
-    /// A ball (a disc in 2-D, an interval in 1-D).
-    Sphere { center: Vec<f64>, radius: f64 },
-    /// An axis-aligned box.
-    Box { lo: Vec<f64>, hi: Vec<f64> },
+impl InitialDeck {
+    /// The region shapes, in order (those of the initial condition a perturbation wraps
+    /// too).
+    pub fn shapes_mut(&mut self) -> Vec<&mut ShapeDeck> {
+        match self {
+            InitialDeck::Regions { regions, .. } => regions.iter_mut().map(|r| &mut r.shape).collect(),
+            InitialDeck::Perturbed { initial, .. } => initial.shapes_mut(),
+            _ => Vec::new(),
+        }
+    }
 }

@@ -45,6 +45,11 @@ pub fn load_deck(path: &Path, overrides: &[String]) -> Result<(Deck, String), De
 pub fn parse_deck(text: &str, path: &Path, overrides: &[String]) -> Result<(Deck, String), DeckError> {
     let text = apply_overrides(text, path, overrides, parse_text)?;
     let mut deck = parse_text(&text).map_err(|e| syntax_error(path, &e))?;
+    // Image files are named relative to the deck's folder.
+    let folder = path.parent().unwrap_or(Path::new(""));
+    for shape in deck.initial.shapes_mut() {
+        crate::shapes::resolve_files(shape, folder);
+    }
     // A refusal's line is where the deck text after overrides writes the field.
     let invalid = |Refusal { field, reason }: Refusal| DeckError::Invalid {
         path: path.to_path_buf(),

@@ -20,7 +20,8 @@ mod load;
 mod tests;
 
 pub use crate::modules::MaterialDeck;
-pub use initial::{InitialDeck, RegionDeck, ShapeDeck, WaveProfile};
+pub use crate::shapes::{Pixels, ShapeDeck};
+pub use initial::{InitialDeck, RegionDeck, WaveProfile};
 pub(crate) use load::{apply_overrides, ron_options, syntax_error};
 pub use load::{load_deck, parse_deck, DeckError};
 

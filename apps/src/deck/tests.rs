@@ -79,3 +79,21 @@ fn smooth_problems_refuse_what_they_cannot_set_up() {
         }
     }
 }
+
+/// Every deck in `inputs/` (examples, verification, bench) loads: shapes written before
+/// images and Booleans existed keep their meaning.
+#[test]
+fn every_deck_in_inputs_loads() {
+    let inputs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../inputs");
+    let mut count = 0;
+    for folder in ["examples", "verification", "bench"] {
+        for entry in std::fs::read_dir(inputs.join(folder)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "ron") {
+                load_deck(&path, &[]).unwrap_or_else(|e| panic!("{e}"));
+                count += 1;
+            }
+        }
+    }
+    assert!(count > 20, "{count} decks");
+}
