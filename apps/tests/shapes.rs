@@ -5,7 +5,7 @@
 
 mod support;
 
-use apps::shapes::{Shape, ShapeDeck};
+use apps::shapes::{Pixels, Shape, ShapeDeck};
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -158,4 +158,358 @@ fn booleans_have_the_areas_of_the_exact_shapes() {
     assert!((union.signed_distance([5.0, 0.0, 0.0]) - 3.0).abs() < 1e-15);
     // Inside the hole, the difference is outside by the distance to the hole's rim.
     assert!((holed.signed_distance([0.1, 0.0, 0.0]) - 0.4).abs() < 1e-15);
+}
+
+/// Writes an 8-bit grey PNG; `value(i, j)` for pixel column i and row j counted from
+/// the bottom (the file stores the top row first).
+fn write_png8(path: &Path, w: usize, h: usize, value: impl Fn(usize, usize) -> u8) {
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut enc = png::Encoder::new(file, w as u32, h as u32);
+    enc.set_color(png::ColorType::Grayscale);
+    enc.set_depth(png::BitDepth::Eight);
+    let data: Vec<u8> = (0..h)
+        .rev()
+        .flat_map(|j| (0..w).map(move |i| (i, j)))
+        .map(|(i, j)| value(i, j))
+        .collect();
+    enc.write_header().unwrap().write_image_data(&data).unwrap();
+}
+
+/// Writes a 16-bit grey TIFF, rows as for [`write_png8`].
+fn write_tiff16(path: &Path, w: usize, h: usize, value: impl Fn(usize, usize) -> u16) {
+    let file = std::fs::File::create(path).unwrap();
+    let data: Vec<u16> = (0..h)
+        .rev()
+        .flat_map(|j| (0..w).map(move |i| (i, j)))
+        .map(|(i, j)| value(i, j))
+        .collect();
+    let mut enc = tiff::encoder::TiffEncoder::new(file).unwrap();
+    enc.write_image::<tiff::encoder::colortype::Gray16>(w as u32, h as u32, &data)
+        .unwrap();
+}
+
+fn image(files: Vec<String>, pixel_size: Vec<f64>, origin: Vec<f64>, inside: Pixels) -> ShapeDeck {
+    ShapeDeck::Image {
+        files,
+        pixel_size,
+        origin,
+        inside,
+    }
+}
+
+fn name(path: &Path) -> String {
+    path.to_string_lossy().into_owned()
+}
+
+/// The largest |signed distance - exact| over samples of spacing `step` in the image
+/// box (first `dim` axes) where |exact| < `band` and `checked` holds.
+fn max_distance_error(
+    shape: &Shape,
+    exact: impl Fn([f64; 3]) -> f64,
+    checked: impl Fn([f64; 3]) -> bool,
+    dim: usize,
+    (lo, hi): ([f64; 3], [f64; 3]),
+    step: f64,
+    band: f64,
+) -> (f64, usize) {
+    let n: Vec<usize> = (0..3)
+        .map(|a| if a < dim { ((hi[a] - lo[a]) / step) as usize } else { 1 })
+        .collect();
+    let mut worst: f64 = 0.0;
+    let mut count = 0;
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                let idx = [i, j, k];
+                let mut x = [0.0; 3];
+                for a in 0..dim {
+                    x[a] = lo[a] + (idx[a] as f64 + 0.5) * step;
+                }
+                let e = exact(x);
+                if e.abs() < band && checked(x) {
+                    let err = (shape.signed_distance(x) - e).abs();
+                    worst = worst.max(err);
+                    count += 1;
+                }
+            }
+        }
+    }
+    (worst, count)
+}
+
+const PX: f64 = 0.01;
+const ORIGIN: [f64; 3] = [0.3, -0.2, 0.1];
+
+/// Pixel centre (i, j[, k]) in pixel units from the image's lower corner.
+fn centre_px(i: usize) -> f64 {
+    i as f64 + 0.5
+}
+
+/// A physical point in pixel units from the image's lower corner.
+fn to_px(x: [f64; 3], dim: usize) -> [f64; 3] {
+    let mut p = [0.0; 3];
+    for a in 0..dim {
+        p[a] = (x[a] - ORIGIN[a]) / PX;
+    }
+    p
+}
+
+/// A disc, 128 pixels on a side, as an 8-bit label PNG (1 inside, pixels whose centre
+/// lies in the disc) and as a 16-bit grey TIFF of each pixel's covered fraction: the
+/// area within 0.5 % of pi r^2 and the distances within half a pixel of |x - c| - r
+/// up to 5 pixels from the circle.
+#[test]
+fn a_disc_image_has_the_discs_area_and_distances() {
+    let dir = support::scratch("shapes-disc");
+    let (n, c, r) = (128, [64.2, 63.7], 40.3);
+    let dist_px = |x: f64, y: f64| ((x - c[0]).powi(2) + (y - c[1]).powi(2)).sqrt() - r;
+    let png = dir.join("disc.png");
+    write_png8(&png, n, n, |i, j| u8::from(dist_px(centre_px(i), centre_px(j)) < 0.0));
+    let tif = dir.join("disc.tif");
+    write_tiff16(&tif, n, n, |i, j| {
+        let sub = 8;
+        let covered = (0..sub * sub)
+            .filter(|s| {
+                let x = i as f64 + ((s % sub) as f64 + 0.5) / sub as f64;
+                let y = j as f64 + ((s / sub) as f64 + 0.5) / sub as f64;
+                dist_px(x, y) < 0.0
+            })
+            .count();
+        (65535.0 * covered as f64 / (sub * sub) as f64).round() as u16
+    });
+    let origin = ORIGIN[..2].to_vec();
+    let hi = [ORIGIN[0] + n as f64 * PX, ORIGIN[1] + n as f64 * PX, 0.0];
+    let mut results = Vec::new();
+    for (what, deck) in [
+        (
+            "8-bit label PNG",
+            image(vec![name(&png)], vec![PX, PX], origin.clone(), Pixels::Labels(vec![1])),
+        ),
+        (
+            "16-bit grey TIFF",
+            image(vec![name(&tif)], vec![PX, PX], origin.clone(), Pixels::Above(32767.5)),
+        ),
+    ] {
+        let shape = build(&deck, 2);
+        let area = measure(&shape, 2, ORIGIN, hi, 640);
+        let exact = PI * (r * PX).powi(2);
+        let err = relative(area, exact);
+        let (worst, count) = max_distance_error(
+            &shape,
+            |x| {
+                let p = to_px(x, 2);
+                dist_px(p[0], p[1]) * PX
+            },
+            |_| true,
+            2,
+            (ORIGIN, hi),
+            0.37 * PX,
+            5.0 * PX,
+        );
+        println!(
+            "disc, {what}: area error {:.4} %, largest distance error {:.4} px ({count} points)",
+            100.0 * err,
+            worst / PX
+        );
+        results.push((what, err, area, exact, worst));
+    }
+    for (what, err, area, exact, worst) in results {
+        assert!(err < 5e-3, "{what}: area {area} != {exact}");
+        assert!(worst < 0.5 * PX, "{what}: distance off by {} px", worst / PX);
+    }
+}
+
+/// A square with a round hole, 8-bit labels: area within 0.5 %, distances within half
+/// a pixel up to 5 pixels from the boundary, checked more than 8 pixels from the
+/// square's corners (where the exact distance is not smooth and the image cannot place
+/// the corner to better than a pixel).
+#[test]
+fn a_square_with_a_hole_has_its_area_and_distances() {
+    let dir = support::scratch("shapes-square");
+    let n = 128;
+    let (lo, hi_sq) = ([20.3, 18.6], [107.9, 106.2]);
+    let (c, r) = ([63.1, 62.4], 20.7);
+    let exact_px = |x: f64, y: f64| {
+        let q = [(lo[0] - x).max(x - hi_sq[0]), (lo[1] - y).max(y - hi_sq[1])];
+        let square = (q[0].max(0.0).powi(2) + q[1].max(0.0).powi(2)).sqrt() + q[0].max(q[1]).min(0.0);
+        let hole = ((x - c[0]).powi(2) + (y - c[1]).powi(2)).sqrt() - r;
+        square.max(-hole)
+    };
+    let png = dir.join("square.png");
+    // Label 7 for the holed square, 0 elsewhere.
+    write_png8(&png, n, n, |i, j| {
+        7 * u8::from(exact_px(centre_px(i), centre_px(j)) < 0.0)
+    });
+    let shape = build(
+        &image(
+            vec![name(&png)],
+            vec![PX, PX],
+            ORIGIN[..2].to_vec(),
+            Pixels::Labels(vec![7]),
+        ),
+        2,
+    );
+    let hi = [ORIGIN[0] + n as f64 * PX, ORIGIN[1] + n as f64 * PX, 0.0];
+    let area = measure(&shape, 2, ORIGIN, hi, 640);
+    let exact = ((hi_sq[0] - lo[0]) * (hi_sq[1] - lo[1]) - PI * r * r) * PX * PX;
+    let err = relative(area, exact);
+    let corners = [
+        [lo[0], lo[1]],
+        [lo[0], hi_sq[1]],
+        [hi_sq[0], lo[1]],
+        [hi_sq[0], hi_sq[1]],
+    ];
+    let (worst, count) = max_distance_error(
+        &shape,
+        |x| {
+            let p = to_px(x, 2);
+            exact_px(p[0], p[1]) * PX
+        },
+        |x| {
+            let p = to_px(x, 2);
+            corners.iter().all(|k| (p[0] - k[0]).hypot(p[1] - k[1]) > 8.0)
+        },
+        2,
+        (ORIGIN, hi),
+        0.37 * PX,
+        5.0 * PX,
+    );
+    println!(
+        "square with a hole: area error {:.4} %, largest distance error {:.4} px ({count} points)",
+        100.0 * err,
+        worst / PX
+    );
+    assert!(err < 5e-3, "area {area} != {exact}");
+    assert!(worst < 0.5 * PX, "distance off by {} px", worst / PX);
+}
+
+/// A ball as a stack of 40 label slices of 40 x 40: volume within 1 % of 4/3 pi r^3,
+/// distances within half a voxel up to 4 voxels from the sphere.
+#[test]
+fn a_stack_of_slices_of_a_ball_has_its_volume_and_distances() {
+    let dir = support::scratch("shapes-ball");
+    let (n, c, r) = (40, [20.2, 19.6, 20.4], 13.3);
+    let dist_px = |p: [f64; 3]| ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt() - r;
+    let mut files = Vec::new();
+    for k in 0..n {
+        let path = dir.join(format!("slice_{k:03}.png"));
+        write_png8(&path, n, n, |i, j| {
+            2 * u8::from(dist_px([centre_px(i), centre_px(j), centre_px(k)]) < 0.0)
+        });
+        files.push(name(&path));
+    }
+    let shape = build(&image(files, vec![PX; 3], ORIGIN.to_vec(), Pixels::Labels(vec![2])), 3);
+    let hi = ORIGIN.map(|o| o + n as f64 * PX);
+    let volume = measure(&shape, 3, ORIGIN, hi, 120);
+    let exact = 4.0 / 3.0 * PI * (r * PX).powi(3);
+    let err = relative(volume, exact);
+    let (worst, count) = max_distance_error(
+        &shape,
+        |x| dist_px(to_px(x, 3)) * PX,
+        |_| true,
+        3,
+        (ORIGIN, hi),
+        0.61 * PX,
+        4.0 * PX,
+    );
+    println!(
+        "ball from slices: volume error {:.4} %, largest distance error {:.4} voxel ({count} points)",
+        100.0 * err,
+        worst / PX
+    );
+    assert!(err < 1e-2, "volume {volume} != {exact}");
+    assert!(worst < 0.5 * PX, "distance off by {} voxel", worst / PX);
+}
+
+/// Bad images are refused by field, never a panic: a missing file, a pixel size of the
+/// wrong length, a selection of no pixel, a colour image, slices of different sizes,
+/// two files in 2-D; and through a deck, with the field's full path.
+#[test]
+fn bad_images_are_refused_by_field() {
+    let dir = support::scratch("shapes-refusals");
+    let grey = dir.join("grey.png");
+    write_png8(&grey, 4, 3, |i, _| i as u8);
+    let small = dir.join("small.png");
+    write_png8(&small, 2, 2, |_, _| 1);
+    let rgb = dir.join("rgb.png");
+    {
+        let file = std::io::BufWriter::new(std::fs::File::create(&rgb).unwrap());
+        let mut enc = png::Encoder::new(file, 2, 2);
+        enc.set_color(png::ColorType::Rgb);
+        enc.write_header().unwrap().write_image_data(&[0; 12]).unwrap();
+    }
+    let missing = dir.join("missing.png");
+    let img = |files: Vec<&Path>, pixel_size: Vec<f64>, inside: Pixels| {
+        let origin = vec![0.0; pixel_size.len()];
+        image(files.into_iter().map(name).collect(), pixel_size, origin, inside)
+    };
+    let cases = [
+        (
+            img(vec![&missing], vec![1.0, 1.0], Pixels::Labels(vec![1])),
+            2,
+            "files.0",
+            "cannot read",
+        ),
+        (
+            img(vec![&grey], vec![1.0], Pixels::Labels(vec![1])),
+            2,
+            "pixel_size",
+            "one per axis",
+        ),
+        (
+            img(vec![&grey], vec![1.0, 1.0], Pixels::Labels(vec![9])),
+            2,
+            "inside",
+            "selects no pixel",
+        ),
+        (
+            img(vec![&grey], vec![1.0, 1.0], Pixels::Above(3.0)),
+            2,
+            "inside",
+            "selects no pixel",
+        ),
+        (
+            img(vec![&rgb], vec![1.0, 1.0], Pixels::Labels(vec![1])),
+            2,
+            "files.0",
+            "8- or 16-bit grey",
+        ),
+        (
+            img(vec![&grey, &small], vec![1.0, 1.0, 1.0], Pixels::Labels(vec![1])),
+            3,
+            "files.1",
+            "the first slice 4 x 3",
+        ),
+        (
+            img(vec![&grey, &grey], vec![1.0, 1.0], Pixels::Labels(vec![1])),
+            2,
+            "files",
+            "one file",
+        ),
+        (
+            ShapeDeck::Difference(
+                Box::new(cuboid(&[0.0, 0.0], &[1.0, 1.0])),
+                Box::new(img(vec![&missing], vec![1.0, 1.0], Pixels::Labels(vec![1]))),
+            ),
+            2,
+            "1.files.0",
+            "cannot read",
+        ),
+    ];
+    for (deck, dim, field, reason) in cases {
+        let refusal = Shape::build(&deck, dim, Path::new("")).expect_err(field);
+        assert_eq!(refusal.field, field, "{}", refusal.reason);
+        assert!(refusal.reason.contains(reason), "{field}: {}", refusal.reason);
+        let again = apps::shapes::validate(&deck, dim, Path::new("")).expect_err(field);
+        assert_eq!(again, refusal);
+    }
+    // Relative names are taken from the base folder.
+    build_in(
+        &img(vec![Path::new("grey.png")], vec![1.0, 1.0], Pixels::Labels(vec![2])),
+        &dir,
+    );
+}
+
+fn build_in(deck: &ShapeDeck, base: &Path) -> Shape {
+    Shape::build(deck, 2, base).unwrap_or_else(|r| panic!("`{}` {}", r.field, r.reason))
 }

@@ -14,8 +14,10 @@
 //!    keeping the point, not only the distance).
 //! 2. Fast sweeping (Zhao, "A fast sweeping method for Eikonal equations", Math. Comp.
 //!    74, 2005): Gauss-Seidel passes in the 2^dim alternating orderings, repeated until
-//!    a round changes nothing. Each node takes the closest interface point of its face
-//!    neighbours when that point is nearer to it than its own, as in the closest-point
+//!    a round changes nothing. Each node takes the closest interface point of its
+//!    3^dim - 1 neighbours (diagonal ones too: with face neighbours only, the points
+//!    reach some nodes by a detour and distances came out up to 0.2 pixel long) when
+//!    that point is nearer to it than its own, as in the closest-point
 //!    form of sweeping (Tsai, "Rapid and accurate computation of the distance function
 //!    using grids", J. Comput. Phys. 178, 2002): the distances are then Euclidean
 //!    distances to the seeded interface points, not first-order solutions of
@@ -182,30 +184,33 @@ impl DistanceMap {
         }
     }
 
-    /// Takes a face neighbour's closest point when it is nearer; whether it did.
+    /// Takes a neighbour's closest point when it is nearer; whether it did.
     fn relax(&self, i: [usize; 3], dist: &mut [f64], foot: &mut [[f64; 3]]) -> bool {
         let at = self.index(i);
         let x = self.position(i);
         let mut changed = false;
-        for a in 0..self.dim {
-            for j in [i[a].wrapping_sub(1), i[a] + 1] {
-                if j >= self.n[a] {
-                    continue;
-                }
-                let mut nb = i;
-                nb[a] = j;
-                let from = self.index(nb);
-                if dist[from].is_infinite() {
-                    continue;
-                }
-                let f = foot[from];
-                let d = (0..self.dim).map(|b| (x[b] - f[b]).powi(2)).sum::<f64>().sqrt();
-                // A relative margin so that rounding cannot make two feet trade forever.
-                if d < dist[at] * (1.0 - 1e-12) {
-                    dist[at] = d;
-                    foot[at] = f;
-                    changed = true;
-                }
+        for step in 0..3usize.pow(self.dim as u32) {
+            let mut nb = i;
+            let mut inside = true;
+            for a in 0..self.dim {
+                let off = (step / 3usize.pow(a as u32)) % 3;
+                nb[a] = (i[a] + off).wrapping_sub(1);
+                inside &= nb[a] < self.n[a];
+            }
+            if !inside || nb == i {
+                continue;
+            }
+            let from = self.index(nb);
+            if dist[from].is_infinite() {
+                continue;
+            }
+            let f = foot[from];
+            let d = (0..self.dim).map(|b| (x[b] - f[b]).powi(2)).sum::<f64>().sqrt();
+            // A relative margin so that rounding cannot make two feet trade forever.
+            if d < dist[at] * (1.0 - 1e-12) {
+                dist[at] = d;
+                foot[at] = f;
+                changed = true;
             }
         }
         changed
