@@ -57,8 +57,18 @@ pub fn field_line(text: &str, field: &str) -> Option<usize> {
             return None;
         }
         if let Ok(index) = segment.parse::<usize>() {
-            let Kind::List(items) = &node.kind else {
-                return None;
+            // A list's entries; a tuple's items, or the entries of the one list it
+            // holds (`Union([a, b])`).
+            let items = match &node.kind {
+                Kind::List(items) => items,
+                Kind::Tuple(items) => match items.as_slice() {
+                    [Node {
+                        kind: Kind::List(inner),
+                        ..
+                    }] => inner,
+                    _ => items,
+                },
+                _ => return None,
             };
             node = items.get(index)?;
             at = Some(node.start);
@@ -343,6 +353,12 @@ mod tests {
         assert_eq!(field_line(text, "amr.criteria.1.criterion"), Some(5));
         assert_eq!(field_line(text, "amr.criteria.2"), None);
         assert_eq!(field_line(text, "amr.criteria.x"), None);
+        // Tuple items, and the entries of a tuple's one list (a shape's Booleans).
+        let text = "(\n    shape: Union([\n        Sphere(radius: 1.0),\n        Difference(\n            Box(lo: [0.0]),\n            Sphere(\n                radius: 2.0))]),\n)";
+        assert_eq!(field_line(text, "shape.0.radius"), Some(3));
+        assert_eq!(field_line(text, "shape.1.0.lo"), Some(5));
+        assert_eq!(field_line(text, "shape.1.1.radius"), Some(7));
+        assert_eq!(field_line(text, "shape.2"), None);
         // Raw strings hide what they hold.
         let text = "(\n    a: [r#\"x=(b: \"1\")\"#, r\"y\"],\n    b: 2,\n)";
         assert_eq!(field_line(text, "b"), Some(3));

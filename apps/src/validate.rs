@@ -18,6 +18,19 @@ pub struct Refusal {
     pub reason: String,
 }
 
+impl Refusal {
+    /// The same refusal for the field `prefix.field` (what it refuses sits at `prefix`;
+    /// an empty field becomes `prefix`).
+    pub fn within(self, prefix: &str) -> Refusal {
+        let field = if self.field.is_empty() {
+            prefix.to_string()
+        } else {
+            format!("{prefix}.{}", self.field)
+        };
+        Refusal { field, ..self }
+    }
+}
+
 pub(crate) fn refuse<T>(field: impl Into<String>, reason: impl Into<String>) -> Result<T, Refusal> {
     Err(Refusal {
         field: field.into(),

@@ -513,3 +513,81 @@ fn bad_images_are_refused_by_field() {
 fn build_in(deck: &ShapeDeck, base: &Path) -> Shape {
     Shape::build(deck, 2, base).unwrap_or_else(|r| panic!("`{}` {}", r.field, r.reason))
 }
+
+fn crystal_deck() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../inputs/examples/crystal_image.ron")
+}
+
+/// The example deck finds its image from the deck's folder (the loaded deck names it
+/// absolutely), its crystal covers the crystal's pixels (within 1 %), and it runs a step.
+#[test]
+fn the_crystal_image_example_loads_and_runs_a_step() {
+    let (deck, resolved) = apps::deck::load_deck(&crystal_deck(), &[]).unwrap_or_else(|e| panic!("{e}"));
+    let apps::deck::InitialDeck::Regions { regions, .. } = &deck.initial else {
+        panic!("regions expected");
+    };
+    let ShapeDeck::Image { files, .. } = &regions[1].shape else {
+        panic!("the crystal is an image");
+    };
+    assert!(
+        Path::new(&files[0]).is_absolute() && Path::new(&files[0]).exists(),
+        "{files:?}"
+    );
+    // The resolved deck (what outputs and checkpoints record) loads from anywhere.
+    apps::deck::parse_deck(&resolved, Path::new("/elsewhere/deck.ron"), &[]).unwrap_or_else(|e| panic!("{e}"));
+    let crystal = build(&regions[1].shape, 2);
+    let (pixels, size) = (30948.0, 0.2e-6);
+    let area = measure(&crystal, 2, [8e-6, 8e-6, 0.0], [72e-6, 72e-6, 0.0], 640);
+    let err = relative(area, pixels * size * size);
+    println!(
+        "crystal: area {area:.4e} m^2, {:.3} % from its pixel count",
+        100.0 * err
+    );
+    assert!(err < 1e-2);
+
+    let dir = support::scratch("shapes-crystal-run");
+    let out = dir.join("out");
+    let deck_path = crystal_deck();
+    let run = support::amr(&[
+        "run",
+        deck_path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "time.max_steps=1",
+    ]);
+    assert!(run.status.success(), "{}", support::stderr(&run));
+}
+
+/// Through a deck, an image's refusal names the field by its whole path.
+#[test]
+fn the_crystal_decks_bad_images_are_refused_by_path() {
+    let path = crystal_deck();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let cases = [
+        (
+            "pixel_size: [0.2e-6, 0.2e-6],\n                          origin: [8e-6, 8e-6], inside: Labels([1, 2, 3])",
+            "pixel_size: [0.2e-6],\n                          origin: [8e-6, 8e-6], inside: Labels([1, 2, 3])",
+            "initial.regions.0.shape.0.1.pixel_size",
+        ),
+        (
+            "inside: Labels([1]))",
+            "inside: Labels([7]))",
+            "initial.regions.1.shape.inside",
+        ),
+        (
+            "[\"../images/hmx_crystal.png\"], pixel_size: [0.2e-6, 0.2e-6],\n                      origin: [8e-6, 8e-6], inside: Labels([3])",
+            "[\"../images/missing.png\"], pixel_size: [0.2e-6, 0.2e-6],\n                      origin: [8e-6, 8e-6], inside: Labels([3])",
+            "initial.regions.0.shape.1.files.0",
+        ),
+    ];
+    for (from, to, want) in cases {
+        assert!(text.contains(from), "the deck has no `{from}`");
+        match apps::deck::parse_deck(&text.replacen(from, to, 1), &path, &[]) {
+            Err(apps::deck::DeckError::Invalid { field, reason, .. }) => {
+                assert_eq!(field, want, "{reason}");
+            }
+            other => panic!("`{to}`: expected a refusal of {want}, got {other:?}"),
+        }
+    }
+}

@@ -176,18 +176,6 @@ impl Shape {
     }
 }
 
-impl Refusal {
-    /// The same refusal for a field `prefix.field` (the shape sits at `prefix`).
-    pub fn within(self, prefix: &str) -> Refusal {
-        let field = if self.field.is_empty() {
-            prefix.to_string()
-        } else {
-            format!("{prefix}.{}", self.field)
-        };
-        Refusal { field, ..self }
-    }
-}
-
 fn built_parts(parts: &[ShapeDeck], dim: usize, base_dir: &Path) -> Result<Vec<Shape>, Refusal> {
     parts
         .iter()
