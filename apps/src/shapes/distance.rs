@@ -14,16 +14,22 @@
 //!    keeping the point, not only the distance).
 //! 2. Fast sweeping (Zhao, "A fast sweeping method for Eikonal equations", Math. Comp.
 //!    74, 2005): Gauss-Seidel passes in the 2^dim alternating orderings, repeated until
-//!    a round changes nothing. Each node takes the closest interface point of its
-//!    3^dim - 1 neighbours (diagonal ones too: with face neighbours only, the points
-//!    reach some nodes by a detour and distances came out up to 0.2 pixel long) when
-//!    that point is nearer to it than its own, as in the closest-point
-//!    form of sweeping (Tsai, "Rapid and accurate computation of the distance function
+//!    a round changes nothing. Each node takes the closest interface point of the
+//!    2^dim - 1 neighbours the sweep has just visited (diagonal ones too: with face
+//!    neighbours only, the points reach some nodes by a detour and distances came out
+//!    up to 0.2 pixel long) when that point is nearer to it than its own, as in the
+//!    closest-point form of sweeping (Tsai, "Rapid and accurate computation of the distance function
 //!    using grids", J. Comput. Phys. 178, 2002): the distances are then Euclidean
 //!    distances to the seeded interface points, not first-order solutions of
 //!    |grad d| = 1, so they do not drift with distance from the interface.
 //! 3. Sign from the level function; sampling by bilinear (2-D) / trilinear (3-D)
 //!    interpolation between nodes.
+//!
+//! Accuracy (`apps/tests/shapes.rs`): a label image knows a boundary only to within
+//! the pixel centres on either side of it, and the interface halfway between them is
+//! up to half a pixel off a flat stretch of it; the maps of label images of a disc, a
+//! square with a hole and a ball keep within 0.5 pixel of the exact distances, right
+//! at that limit. A grey image of covered fractions places the boundary to 0.2 pixel.
 //!
 //! Beyond the map (more than half a pixel outside the image), the distance is the
 //! sampled one at the nearest point q of the map's box plus |x - q|: continuous,
@@ -173,7 +179,7 @@ impl DistanceMap {
                 for &k in &rk {
                     for &j in &rj {
                         for &i in &ri {
-                            changed |= self.relax([i, j, k], dist, foot);
+                            changed |= self.relax([i, j, k], order, dist, foot);
                         }
                     }
                 }
@@ -184,20 +190,27 @@ impl DistanceMap {
         }
     }
 
-    /// Takes a neighbour's closest point when it is nearer; whether it did.
-    fn relax(&self, i: [usize; 3], dist: &mut [f64], foot: &mut [[f64; 3]]) -> bool {
+    /// Takes the closest point of a neighbour the sweep `order` has just visited (on
+    /// each axis the same cell or the one behind it) when it is nearer; whether it did.
+    fn relax(&self, i: [usize; 3], order: usize, dist: &mut [f64], foot: &mut [[f64; 3]]) -> bool {
         let at = self.index(i);
         let x = self.position(i);
         let mut changed = false;
-        for step in 0..3usize.pow(self.dim as u32) {
+        for behind in 1..1usize << self.dim {
             let mut nb = i;
             let mut inside = true;
             for a in 0..self.dim {
-                let off = (step / 3usize.pow(a as u32)) % 3;
-                nb[a] = (i[a] + off).wrapping_sub(1);
-                inside &= nb[a] < self.n[a];
+                if behind >> a & 1 == 1 {
+                    // Forward on this axis: the cell below was visited; backward: above.
+                    nb[a] = if order >> a & 1 == 0 {
+                        i[a].wrapping_sub(1)
+                    } else {
+                        i[a] + 1
+                    };
+                    inside &= nb[a] < self.n[a];
+                }
             }
-            if !inside || nb == i {
+            if !inside {
                 continue;
             }
             let from = self.index(nb);

@@ -59,7 +59,8 @@ pub enum ShapeDeck {
 pub enum Pixels {
     /// A label image: the pixels whose value is one of these (e.g. `Labels([1, 2])`).
     /// The interface runs halfway between a selected pixel's centre and an
-    /// unselected neighbour's.
+    /// unselected neighbour's: within half a pixel of any boundary whose sampling at
+    /// the pixel centres gave the labels (no better can be told of a flat edge).
     Labels(Vec<u16>),
     /// A grey image: the pixels whose value (0-255 or 0-65535) exceeds this threshold.
     /// The interface is where the grey values, interpolated linearly between pixel
