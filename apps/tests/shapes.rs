@@ -311,6 +311,11 @@ fn a_disc_image_has_the_discs_area_and_distances() {
             100.0 * err,
             worst / PX
         );
+        // Beyond the image, on the disc's centre line: the distance at the image's
+        // edge plus the way to it, exact here.
+        let left = [ORIGIN[0] - 20.0 * PX, ORIGIN[1] + c[1] * PX, 0.0];
+        let beyond = (shape.signed_distance(left) / PX - (c[0] - r + 20.0)).abs();
+        assert!(beyond < 0.5, "{what}: {beyond} px off 20 px left of the image");
         results.push((what, err, area, exact, worst));
     }
     for (what, err, area, exact, worst) in results {
@@ -590,4 +595,67 @@ fn the_crystal_decks_bad_images_are_refused_by_path() {
             other => panic!("`{to}`: expected a refusal of {want}, got {other:?}"),
         }
     }
+}
+
+/// The same labels as an 8-bit PNG, a 16-bit PNG, an 8-bit TIFF and an indexed PNG give
+/// the same shape.
+#[test]
+fn every_kind_of_label_image_gives_the_same_shape() {
+    let dir = support::scratch("shapes-kinds");
+    let (w, h) = (23, 17);
+    let label = |i: usize, j: usize| u8::from((i as f64 - 11.3).hypot(j as f64 - 7.8) < 6.2);
+    let png8 = dir.join("labels8.png");
+    write_png8(&png8, w, h, label);
+    let rows_top_first = |scale: u16| -> Vec<u16> {
+        (0..h)
+            .rev()
+            .flat_map(|j| (0..w).map(move |i| scale * u16::from(label(i, j))))
+            .collect()
+    };
+    let png16 = dir.join("labels16.png");
+    {
+        let file = std::io::BufWriter::new(std::fs::File::create(&png16).unwrap());
+        let mut enc = png::Encoder::new(file, w as u32, h as u32);
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(png::BitDepth::Sixteen);
+        let bytes: Vec<u8> = rows_top_first(1000).iter().flat_map(|v| v.to_be_bytes()).collect();
+        enc.write_header().unwrap().write_image_data(&bytes).unwrap();
+    }
+    let tif8 = dir.join("labels8.tif");
+    {
+        let data: Vec<u8> = rows_top_first(1).iter().map(|&v| v as u8).collect();
+        let mut enc = tiff::encoder::TiffEncoder::new(std::fs::File::create(&tif8).unwrap()).unwrap();
+        enc.write_image::<tiff::encoder::colortype::Gray8>(w as u32, h as u32, &data)
+            .unwrap();
+    }
+    let indexed = dir.join("indexed.png");
+    {
+        let file = std::io::BufWriter::new(std::fs::File::create(&indexed).unwrap());
+        let mut enc = png::Encoder::new(file, w as u32, h as u32);
+        enc.set_color(png::ColorType::Indexed);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_palette(vec![0, 0, 0, 255, 255, 255, 9, 9, 9]);
+        let data: Vec<u8> = rows_top_first(2).iter().map(|&v| v as u8).collect();
+        enc.write_header().unwrap().write_image_data(&data).unwrap();
+    }
+    let shape = |path: &Path, selected: u16| {
+        build(
+            &image(
+                vec![name(path)],
+                vec![1.0, 1.0],
+                vec![0.0, 0.0],
+                Pixels::Labels(vec![selected]),
+            ),
+            2,
+        )
+    };
+    let reference = shape(&png8, 1);
+    for other in [shape(&png16, 1000), shape(&tif8, 1), shape(&indexed, 2)] {
+        for k in 0..400 {
+            let x = [-2.0 + 0.07 * k as f64, 1.0 + 0.04 * k as f64, 0.0];
+            assert_eq!(other.signed_distance(x), reference.signed_distance(x), "at {x:?}");
+        }
+    }
+    // Not a mirror image: the disc's centre is 7.8 pixels above the bottom edge.
+    assert!(reference.inside([11.8, 3.0, 0.0]) && !reference.inside([11.8, 15.5, 0.0]));
 }
