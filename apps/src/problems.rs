@@ -79,20 +79,24 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &dyn Module, geom:
     let dim = deck.dim();
     match initial.clone() {
         InitialDeck::Regions { background, regions } => {
-            if let Some(painted) = physics.paint_regions(&background, &regions, dim) {
-                return painted;
-            }
-            let bg = conserved(physics, &background);
             // Each shape built once (an image's distance map computed once), then
             // sampled at every point. The deck was validated, which read the images.
-            let painted: Vec<(Shape, Vec<f64>)> = regions
+            let shaped: Vec<(Shape, StateDeck)> = regions
                 .iter()
                 .enumerate()
                 .map(|(n, r)| {
                     let shape = Shape::build(&r.shape, dim, Path::new(""))
                         .unwrap_or_else(|e| panic!("initial.regions.{n}.shape: `{}` {}", e.field, e.reason));
-                    (shape, conserved(physics, &r.state))
+                    (shape, r.state.clone())
                 })
+                .collect();
+            if let Some(painted) = physics.paint_regions(&background, &shaped) {
+                return painted;
+            }
+            let bg = conserved(physics, &background);
+            let painted: Vec<(Shape, Vec<f64>)> = shaped
+                .into_iter()
+                .map(|(shape, state)| (shape, conserved(physics, &state)))
                 .collect();
             Arc::new(move |x| {
                 painted

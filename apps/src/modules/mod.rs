@@ -14,8 +14,9 @@
 //! here its `mod` line and one arm of [`of`]. Validation, setups and the driver need no
 //! change.
 
-use crate::deck::{PhysicsDeck, RegionDeck, StateDeck, TimedState};
+use crate::deck::{PhysicsDeck, StateDeck, TimedState};
 use crate::problems::InitialState;
+use crate::shapes::Shape;
 use crate::validate::Refusal;
 use amr::boundary::BoundaryCondition;
 use amr::physics::PhysicsModule;
@@ -96,8 +97,8 @@ pub trait Module: Any + Send + Sync {
     /// The initial state of a `Regions` initial condition, for a module that places
     /// its materials its own way (level sets); `None`, the default, paints each point
     /// with the converted state of the topmost region holding it.
-    fn paint_regions(&self, background: &StateDeck, regions: &[RegionDeck], dim: usize) -> Option<InitialState> {
-        let _ = (background, regions, dim);
+    fn paint_regions(&self, background: &StateDeck, regions: &[(Shape, StateDeck)]) -> Option<InitialState> {
+        let _ = (background, regions);
         None
     }
 }

@@ -16,8 +16,9 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{primitive, Converter, Module, ModuleDeck};
-use crate::deck::{PhaseDeck, RegionDeck, ShapeDeck, StateDeck, TimedState};
+use crate::deck::{PhaseDeck, StateDeck, TimedState};
 use crate::problems::InitialState;
+use crate::shapes::Shape;
 use crate::validate::{refuse, Refusal};
 use amr::boundary::BoundaryCondition;
 use amr::physics::PhysicsModule;
@@ -168,10 +169,10 @@ impl Module for MultiModule {
         unreachable!("validated: a multi-material deck has no inflow face")
     }
 
-    fn paint_regions(&self, background: &StateDeck, regions: &[RegionDeck], dim: usize) -> Option<InitialState> {
-        let regions: Vec<(ShapeDeck, usize, Primitive)> = regions
+    fn paint_regions(&self, background: &StateDeck, regions: &[(Shape, StateDeck)]) -> Option<InitialState> {
+        let regions: Vec<(Shape, usize, Primitive)> = regions
             .iter()
-            .map(|r| (r.shape.clone(), self.index(&r.state.material), primitive(&r.state)))
+            .map(|(shape, state)| (shape.clone(), self.index(&state.material), primitive(state)))
             .collect();
         let background = (self.index(&background.material), primitive(background));
         // Where a material is not painted, it holds the state of its last region (the
@@ -185,7 +186,6 @@ impl Module for MultiModule {
             regions,
             background,
             elsewhere,
-            dim,
         };
         Some(Arc::new(move |x| painter.at(x)))
     }
@@ -195,20 +195,15 @@ impl Module for MultiModule {
 /// material's signed distance.
 struct Painter {
     phases: Vec<Arc<dyn Phase>>,
-    regions: Vec<(ShapeDeck, usize, Primitive)>,
+    regions: Vec<(Shape, usize, Primitive)>,
     background: (usize, Primitive),
     elsewhere: Vec<Primitive>,
-    dim: usize,
 }
 
 impl Painter {
     fn at(&self, x: [f64; 3]) -> Vec<f64> {
         let nm = self.phases.len();
-        let d: Vec<f64> = self
-            .regions
-            .iter()
-            .map(|r| signed_distance(&r.0, x, self.dim))
-            .collect();
+        let d: Vec<f64> = self.regions.iter().map(|r| r.0.signed_distance(x)).collect();
         // The part region r paints (what no later region covers), and each material's
         // union of its parts; the background is what no region covers. Signed
         // distances compose by min (union) and max (intersection), exact in sign and
@@ -226,22 +221,5 @@ impl Painter {
             None => w[self.background.0] = self.background.1,
         }
         assemble(&self.phases, &w, &distance)
-    }
-}
-
-/// The signed distance from `x` to `shape` (negative inside), exact for each shape.
-fn signed_distance(shape: &ShapeDeck, x: [f64; 3], dim: usize) -> f64 {
-    match shape {
-        ShapeDeck::HalfSpace { axis, above } => above - x[*axis],
-        ShapeDeck::Sphere { center, radius } => {
-            (0..dim).map(|d| (x[d] - center[d]).powi(2)).sum::<f64>().sqrt() - radius
-        }
-        ShapeDeck::Box { lo, hi } => {
-            // Per axis, the distance outside the slab (positive) or inside (negative).
-            let q: Vec<f64> = (0..dim).map(|d| (lo[d] - x[d]).max(x[d] - hi[d])).collect();
-            let outside = q.iter().map(|v| v.max(0.0).powi(2)).sum::<f64>().sqrt();
-            let inside = q.iter().copied().fold(f64::NEG_INFINITY, f64::max).min(0.0);
-            outside + inside
-        }
     }
 }
