@@ -5,7 +5,7 @@
 //! contact is.
 
 use verification::exact_riemann::{ExactRiemann, GasState, Wave};
-use verification::harness::{composite_field_1d, l1, mean_over, run};
+use verification::harness::{composite_field_1d, l1, mean_over, plot_field, run, worst};
 
 /// A tube: its deck and exact initial states.
 struct Tube {
@@ -250,4 +250,102 @@ fn water_air_tube_beats_the_diffuse_interface() {
         "sharp {} vs diffuse {diffuse_l1}",
         sharp.l1_density
     );
+}
+
+/// The largest deviation of pressure from `p0` (relative) and of the velocity from
+/// `u0` (relative to `speed`) over every valid cell of every level of `out`.
+fn worst_departure(out: &apps::run::RunOutcome, p0: f64, u0: &[f64], speed: f64) -> (f64, f64) {
+    let (mut pressure, mut velocity) = (0.0f64, 0.0f64);
+    for l in 0..out.levels.len() {
+        let valid: Vec<usize> = out.levels[l]
+            .patches
+            .iter()
+            .flat_map(|p| p.valid.cells())
+            .map(|q| out.levels[l].geom.domain.offset(q))
+            .collect();
+        let p = plot_field(out, l, "pressure");
+        pressure = pressure.max(worst(valid.iter().map(|&o| (p[o] - p0).abs() / p0)));
+        for (d, axis) in ["x_velocity", "y_velocity", "z_velocity"]
+            .iter()
+            .enumerate()
+            .take(u0.len())
+        {
+            let u = plot_field(out, l, axis);
+            velocity = velocity.max(worst(valid.iter().map(|&o| (u[o] - u0[d]).abs() / speed)));
+        }
+    }
+    (pressure, velocity)
+}
+
+/// An air bubble at rest in water stays at rest to round-off (1-D, 2000 steps; 2-D,
+/// 400 steps, the interface at every angle): the Riemann problem of an interface in
+/// equilibrium is solved exactly, so its ghost values are the materials' own states.
+/// (The water's sound speed crosses the domain 20 times in the 1-D run.)
+#[test]
+fn bubble_at_rest_stays_at_rest() {
+    for (deck, dim, steps) in [
+        ("verification/interface_bubble_1d.ron", 1, 2000),
+        ("verification/interface_bubble_2d.ron", 2, 400),
+    ] {
+        let out = run(deck, &format!("bubble-{dim}d"), &[]);
+        assert_eq!(out.summary.steps, steps);
+        // The water's sound speed, sqrt(7 (1 + 3000) / 1), measures the velocity.
+        let (pressure, velocity) = worst_departure(&out, 1.0, &vec![0.0; dim], (7.0f64 * 3001.0).sqrt());
+        eprintln!("{deck}: {steps} steps, |p - 1| <= {pressure:.2e}, |u| / c <= {velocity:.2e}");
+        // Water's pressure is 6 rho e - 21000: its round-off is that of p + p_inf = 3001.
+        assert!(
+            pressure < 1e-13 * 3001.0 && velocity < 1e-12,
+            "{deck}: p {pressure:e}, u {velocity:e}"
+        );
+    }
+}
+
+/// A disc of water moving with the air at (300, 200) m/s through a periodic box, on two
+/// refined levels that follow its interface: pressure and velocity stay uniform, and
+/// the disc keeps its area (the level set moves it without losing water).
+#[test]
+fn interface_in_uniform_flow_keeps_pressure_and_velocity() {
+    // To 4e-4: the disc has crossed the high x face (at t = 1.7e-4).
+    let out = run(
+        "verification/interface_disc_sharp_2d.ron",
+        "disc-sharp-2d",
+        &["time.final_time=4e-4".into()],
+    );
+    assert_eq!(out.summary.final_time, 4e-4);
+    assert!(out.levels.len() == 3, "two refined levels follow the interface");
+    let (pressure, velocity) = worst_departure(&out, 1e5, &[300.0, 200.0], 300.0f64.hypot(200.0));
+    // The water's area: the cells of the finest level (which holds the whole
+    // interface) inside it, plus the coarser cells inside it that no finer one covers.
+    let water_area = water_cells_area(&out);
+    let exact = std::f64::consts::PI * 0.2 * 0.2;
+    let area_error = (water_area - exact).abs() / exact;
+    eprintln!("disc: |p - p0| / p0 <= {pressure:.2e}, |u - u0| / |u0| <= {velocity:.2e}, area error {area_error:.2e}");
+    // Round-off in the water's pressure is that of p + p_inf = 6001 p0.
+    assert!(
+        pressure < 1e-13 * 6001.0 && velocity < 1e-12,
+        "p {pressure:e}, u {velocity:e}"
+    );
+    assert!(area_error < 1e-2, "the disc's area is off by {area_error:e}");
+}
+
+/// The area of the cells whose `material` is 0 (the first material), on the composite
+/// grid (each level's cells that no finer level covers).
+fn water_cells_area(out: &apps::run::RunOutcome) -> f64 {
+    let mut area = 0.0;
+    for l in 0..out.levels.len() {
+        let level = &out.levels[l];
+        let material = plot_field(out, l, "material");
+        let dx = level.geom.dx();
+        let finer = out.levels.get(l + 1);
+        for q in level.patches.iter().flat_map(|p| p.valid.cells()) {
+            let covered = finer.is_some_and(|f| {
+                let r = f.geom.domain.size()[0] / level.geom.domain.size()[0];
+                f.patches.iter().any(|p| p.valid.contains([q[0] * r, q[1] * r, q[2]]))
+            });
+            if !covered && material[level.geom.domain.offset(q)] == 0.0 {
+                area += dx[0] * dx[1];
+            }
+        }
+    }
+    area
 }

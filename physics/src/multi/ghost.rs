@@ -24,7 +24,7 @@
 use super::cells::{grown, Cells};
 use super::levelset::normal;
 use super::riemann::{against_pressure, solve};
-use super::MultiMaterial;
+use super::{MultiMaterial, ACTIVE_CELLS, MAX_COMPONENTS};
 use crate::euler::Primitive;
 use amr::geometry::IndexBox;
 use amr::patch::Patch;
@@ -157,16 +157,24 @@ fn fill_material(
     let phi = &data[module.levelset(m) * cells.len..(module.levelset(m) + 1) * cells.len];
     let primitive_of = |k: usize, o: usize| {
         let (off, n) = (module.offsets[k], module.phases[k].solver().components().len());
-        let u: Vec<f64> = (0..n).map(|c| data[(off + c) * cells.len + o]).collect();
-        module.phases[k].primitive(&u)
+        let mut u = [0.0; MAX_COMPONENTS];
+        for (c, v) in u.iter_mut().enumerate().take(n) {
+            *v = data[(off + c) * cells.len + o];
+        }
+        module.phases[k].primitive(&u[..n])
     };
+    // The extension runs where m's ghost values can matter before the next pass
+    // reaches further: within the band a material is active in.
+    let band = ACTIVE_CELLS * geom.dx[..dim].iter().copied().fold(f64::INFINITY, f64::min);
     let mine = m as i32;
     let mut ghost: Vec<Option<Primitive>> = vec![None; cells.len];
     let mut fixed = vec![false; cells.len];
 
     // Star states on the cells beside m.
     for (_, o) in cells.each(grown(state.valid, dim, reach)) {
-        if material[o] == mine {
+        if material[o] == mine
+            || !(0..dim).any(|d| material[o - cells.stride[d]] == mine || material[o + cells.stride[d]] == mine)
+        {
             continue;
         }
         let n = normal(phi, cells, o, dim, geom.dx);
@@ -181,9 +189,6 @@ fn fill_material(
                 (material[y] == mine).then_some(((-sign * n[d]).max(0.0), y))
             })
             .collect();
-        if inside.is_empty() {
-            continue;
-        }
         let weighted = inside.iter().any(|(w, _)| *w > 0.0);
         let w_m = mean(
             inside
@@ -222,7 +227,7 @@ fn fill_material(
         let region = grown(state.valid, dim, reach - 1 - step);
         let previous = ghost.clone();
         for (_, o) in cells.each(region) {
-            if material[o] == mine || fixed[o] {
+            if material[o] == mine || fixed[o] || phi[o] > band {
                 continue;
             }
             let upwind = (0..dim)

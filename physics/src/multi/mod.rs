@@ -41,6 +41,9 @@ use std::sync::Arc;
 /// nothing of the material can matter for many steps.
 const ACTIVE_CELLS: f64 = 12.0;
 
+/// The most components a material's solver may have (a scratch array's length).
+const MAX_COMPONENTS: usize = 32;
+
 /// Cells within this many cells outside a material whose state is checked and limits
 /// the step: the ghost values the material's stencils read.
 const CHECKED_CELLS: f64 = 4.0;
@@ -70,6 +73,10 @@ impl MultiMaterial {
         let mut offsets = Vec::new();
         for (m, phase) in phases.iter().enumerate() {
             let solver = phase.solver();
+            assert!(
+                solver.components().len() <= MAX_COMPONENTS,
+                "a material with too many components"
+            );
             assert_eq!(
                 solver.face_slots(),
                 solver.components().len(),

@@ -101,6 +101,16 @@ pub struct Star {
 /// pull apart faster than their rarefactions can follow (cavitation), the star
 /// pressure is the lowest the sides admit and the caller separates them.
 pub fn solve(left: &impl WaveCurve, u_left: f64, right: &impl WaveCurve, u_right: f64) -> Star {
+    if u_left == u_right && left.pressure() == right.pressure() {
+        // Nothing to resolve: an interface in equilibrium stays in it exactly.
+        let p = left.pressure();
+        return Star {
+            p,
+            u: u_left,
+            rho_left: left.density_behind(p),
+            rho_right: right.density_behind(p),
+        };
+    }
     let du = u_right - u_left;
     let g = |p: f64| {
         let (fl, dl) = left.jump(p);
