@@ -361,3 +361,28 @@ fn a_refined_two_material_run_is_the_same_bytes_on_one_two_and_three_ranks() {
     );
     assert_eq!(levels, 3);
 }
+
+/// Sharp material interfaces (level sets, ghost values set by level passes and before
+/// every stage) on two refined levels, the interface crossing a periodic face.
+#[test]
+fn sharp_interfaces_on_refined_levels_are_the_same_bytes_on_one_to_three_ranks() {
+    let levels = same_bytes_on(
+        "../inputs/verification/interface_disc_sharp_2d.ron",
+        "mpi-sharp-disc",
+        8,
+        &[1, 2, 3],
+    );
+    assert_eq!(levels, 3);
+}
+
+/// Sharp interfaces in 3-D: a shock about to strike a helium sphere, on two levels.
+#[test]
+fn sharp_interfaces_in_3d_are_the_same_bytes_on_one_and_two_ranks() {
+    let levels = same_bytes_on(
+        "../inputs/verification/interface_shock_bubble_3d.ron",
+        "mpi-sharp-3d",
+        4,
+        &[1, 2],
+    );
+    assert_eq!(levels, 2);
+}

@@ -349,3 +349,112 @@ fn water_cells_area(out: &apps::run::RunOutcome) -> f64 {
     }
     area
 }
+
+/// A level set between two copies of one gas changes nothing: Sod's tube gives the
+/// single-material run's L1 density error against the exact solution (within 10 %) and
+/// its plateaus, with the interface on the exact contact.
+#[test]
+fn the_same_gas_on_both_sides_reproduces_sod() {
+    let left = gas(1.0, 0.0, 1.0, 1.4, 0.0);
+    let right = gas(0.125, 0.0, 0.1, 1.4, 0.0);
+    let tube = |deck| Tube {
+        deck,
+        left,
+        right,
+        x0: 0.5,
+        t: 0.2,
+    };
+    let sharp = check(
+        tube("verification/interface_same_gas_sod.ron"),
+        1e-2,
+        "interface-same-gas",
+    );
+    let single = run("verification/sod.ron", "interface-same-gas-single", &[]);
+    let exact = ExactRiemann::new(left, right);
+    let rho = composite_field_1d(&single, "density");
+    let want: Vec<f64> = exact
+        .cell_averages(0.5, 0.2, 0.0, 1.0, rho.len())
+        .iter()
+        .map(|w| w.rho)
+        .collect();
+    let got: Vec<f64> = rho.iter().map(|c| c.2).collect();
+    let single_l1 = l1(&got, &want, 1.0 / rho.len() as f64);
+    eprintln!(
+        "Sod L1(rho): level set {:.4e}, one material {single_l1:.4e}",
+        sharp.l1_density
+    );
+    assert!(
+        sharp.l1_density < 1.1 * single_l1,
+        "level set {} vs one material {single_l1}",
+        sharp.l1_density
+    );
+}
+
+/// A run continued from a checkpoint of the refined sharp-interface deck writes the
+/// same bytes as the run that went through, and so do one and two threads.
+#[test]
+fn sharp_interfaces_restart_and_thread_counts_give_the_same_bytes() {
+    let deck = "verification/interface_disc_sharp_2d.ron";
+    let steps = |n: u64| {
+        vec![
+            format!("time.max_steps={n}"),
+            "output.checkpoint_every_steps=4".into(),
+            "output.plot_every_steps=4".into(),
+        ]
+    };
+    let full = run(deck, "sharp-restart-full", &steps(8));
+    let continued = verification::harness::run_from(
+        deck,
+        "sharp-restart-cont",
+        &steps(8),
+        Some(&full.dir.join("chk00004.h5")),
+    );
+    assert_eq!(continued.summary.steps, 8);
+    for (a, b) in verification::harness::plotfile_data_files(&full.dir.join("plt00008"))
+        .iter()
+        .zip(verification::harness::plotfile_data_files(
+            &continued.dir.join("plt00008"),
+        ))
+    {
+        assert!(
+            std::fs::read(a).unwrap() == std::fs::read(&b).unwrap(),
+            "{} differs after a restart",
+            b.display()
+        );
+    }
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(deck, "sharp-threads-1", &steps(8)));
+    for (l, (a, b)) in one.levels.iter().zip(&full.levels).enumerate() {
+        for (p, q) in a.patches.iter().zip(&b.patches) {
+            assert!(
+                p.valid == q.valid && p.data == q.data,
+                "level {l} patch {} differs with one thread",
+                p.valid
+            );
+        }
+    }
+}
+
+/// 3-D: a shock about to strike a helium sphere, on two levels, runs its steps with
+/// every cell physical and the sphere in place.
+#[test]
+fn shock_on_a_sphere_in_3d_runs() {
+    let out = run(
+        "verification/interface_shock_bubble_3d.ron",
+        "shock-sphere-3d",
+        &["time.max_steps=6".into()],
+    );
+    assert_eq!(out.summary.steps, 6);
+    assert_eq!(out.levels.len(), 2);
+    let material = plot_field(&out, 0, "material");
+    let helium = material.iter().filter(|&&m| m == 1.0).count() as f64;
+    // The sphere's volume in coarse cells (16^3 of the unit box): 4/3 pi 0.2^3 16^3.
+    let exact = 4.0 / 3.0 * std::f64::consts::PI * 0.2f64.powi(3) * 4096.0;
+    assert!(
+        (helium - exact).abs() < 0.1 * exact,
+        "{helium} helium cells, {exact} expected"
+    );
+}
