@@ -247,6 +247,20 @@ pub trait PhysicsModule: Send + Sync {
         let _ = (state, geom, regions);
     }
 
+    /// Names of quantities the module reports integrated over the domain (for a module
+    /// whose components are not each a conserved quantity: the mass of each material
+    /// of the multi-material module). Default: none.
+    fn totals(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// The densities (per volume) of [`PhysicsModule::totals`] in cell `cell` of
+    /// `state`, into `out`.
+    fn total_densities(&self, state: &Patch, cell: IntVect, out: &mut [f64]) {
+        let _ = (state, cell);
+        out.fill(0.0);
+    }
+
     /// Refinement criteria the module supplies by name, for decks to use.
     fn criteria(&self) -> Vec<&'static str> {
         Vec::new()

@@ -18,4 +18,5 @@ pub mod series;
 pub mod shapes;
 pub mod study;
 pub mod summary;
+pub mod totals;
 pub mod validate;

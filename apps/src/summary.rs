@@ -1,5 +1,6 @@
 //! `run_summary.json`: what a run did and where its time went.
 
+use crate::totals::Totals;
 use amr::hierarchy::Hierarchy;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -40,6 +41,9 @@ pub struct RunSummary {
     /// The checkpoint this run continued, and the counters it held: the run's own
     /// cell-updates are `cell_updates.total` minus those (`null` for a run from t = 0).
     pub restarted_from: Option<RestartSummary>,
+    /// The module's totals over the run's level-0 steps (`null` for a module without
+    /// them): the mass of each material and the total energy of a multi-material run.
+    pub totals: Option<Totals>,
 }
 
 /// Where a restarted run began.
@@ -68,6 +72,7 @@ impl RunSummary {
         plotfiles: &[PathBuf],
         peak_cells: u64,
         restarted_from: Option<RestartSummary>,
+        totals: Option<Totals>,
     ) -> RunSummary {
         // Levels that ever existed (a level may have been removed by the end).
         let deepest = h.steps_per_level.iter().rposition(|&n| n > 0).unwrap_or(0);
@@ -117,6 +122,7 @@ impl RunSummary {
             ranks: rank_summary(h),
             max_rss_bytes: max_rss_bytes(),
             restarted_from,
+            totals,
         }
     }
 }

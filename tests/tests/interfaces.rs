@@ -31,6 +31,26 @@ struct Measured {
     front_cells: f64,
     /// L1 density error.
     l1_density: f64,
+    /// The relative error of each material's mass and of the total energy at the end
+    /// (`run_summary.json`'s totals) against the exact solution's (which counts what
+    /// entered through the boundaries): the ghost-fluid method is not conservative.
+    totals: Vec<f64>,
+}
+
+/// The exact solution's mass of the left and the right material and its total energy
+/// on [0, 1] at time t (midpoint rule on 10^5 points).
+fn exact_totals(exact: &ExactRiemann, x0: f64, t: f64) -> Vec<f64> {
+    let n = 100_000;
+    let h = 1.0 / n as f64;
+    let mut totals = vec![0.0; 3];
+    for i in 0..n {
+        let x = (i as f64 + 0.5) * h;
+        let xi = (x - x0) / t;
+        let u = exact.conserved_at(xi);
+        totals[if exact.is_left_material(xi) { 0 } else { 1 }] += u[0] * h;
+        totals[2] += u[2] * h;
+    }
+    totals
 }
 
 fn gas(rho: f64, u: f64, p: f64, gamma: f64, p_inf: f64) -> GasState {
@@ -125,17 +145,38 @@ fn measure(tube: &Tube, name: &str, overrides: &[&str]) -> Measured {
         interface_cells: (interface - contact).abs() / dx,
         front_cells,
         l1_density: l1(&got, &want, dx),
+        totals: {
+            let last = out
+                .summary
+                .totals
+                .as_ref()
+                .expect("a multi-material run reports totals")
+                .values
+                .last()
+                .cloned()
+                .expect("rows");
+            let want = exact_totals(&exact, tube.x0, tube.t);
+            last.iter().zip(&want).map(|(v, w)| ((v - w) / w).abs()).collect()
+        },
     };
     eprintln!("{}: {m:?}", tube.deck);
     m
 }
 
-fn check(tube: Tube, plateau: f64, name: &str) -> Measured {
-    check_with(tube, plateau, name, &[])
+/// Runs `tube` and checks its plateaus against `plateau`, its shocks (two cells), its
+/// interface (one cell), and its materials' masses and total energy against `totals`.
+fn check(tube: Tube, plateau: f64, totals: f64, name: &str) -> Measured {
+    check_with(tube, plateau, totals, name, &[])
 }
 
-fn check_with(tube: Tube, plateau: f64, name: &str, overrides: &[&str]) -> Measured {
+fn check_with(tube: Tube, plateau: f64, totals: f64, name: &str, overrides: &[&str]) -> Measured {
     let m = measure(&tube, name, overrides);
+    let worst_total = m.totals.iter().copied().fold(0.0, f64::max);
+    assert!(
+        worst_total < totals,
+        "{}: a total is off by {worst_total:.3e} (bound {totals})",
+        tube.deck
+    );
     assert!(
         m.plateau < plateau,
         "{}: plateau error {:.3e} above {plateau}",
@@ -166,7 +207,7 @@ fn gas_gas_tube() {
         x0: 0.5,
         t: 7e-4,
     };
-    check(tube, 1e-2, "interface-gas-gas");
+    check(tube, 1e-2, 1.5e-2, "interface-gas-gas");
 }
 
 #[test]
@@ -178,7 +219,7 @@ fn air_helium_tube() {
         x0: 0.5,
         t: 0.25,
     };
-    check(tube, 1e-2, "interface-air-helium");
+    check(tube, 1e-2, 1e-2, "interface-air-helium");
 }
 
 /// The transmitted shock leaves the interface with the start-up error of a shock
@@ -195,7 +236,7 @@ fn helium_into_gas_tube() {
         x0: 0.2,
         t: 0.045,
     };
-    check_with(tube, 1e-2, "interface-helium-gas", &["geometry.cells.0=800"]);
+    check_with(tube, 1e-2, 2e-2, "interface-helium-gas", &["geometry.cells.0=800"]);
 }
 
 /// The strong air shock on water that breaks the original ghost-fluid method.
@@ -208,7 +249,7 @@ fn strong_air_shock_on_water() {
         x0: 0.5,
         t: 7e-4,
     };
-    check(tube, 1e-2, "interface-air-water-shock");
+    check(tube, 1e-2, 1e-2, "interface-air-water-shock");
 }
 
 /// Water-air: the sharp interface must beat the diffuse-interface run of the Euler
@@ -229,6 +270,8 @@ fn water_air_tube_beats_the_diffuse_interface() {
             t: 240e-6,
         },
         5e-2,
+        // The shocked air is five cells wide at 200 cells: its mass is 6.4 % off.
+        1e-1,
         "interface-water-air",
     );
     let diffuse = run("verification/water_air.ron", "interface-water-air-diffuse", &[]);
@@ -326,6 +369,11 @@ fn interface_in_uniform_flow_keeps_pressure_and_velocity() {
         "p {pressure:e}, u {velocity:e}"
     );
     assert!(area_error < 1e-2, "the disc's area is off by {area_error:e}");
+    // In a periodic box every total is constant but for the ghost-fluid method's drift.
+    let drift = &out.summary.totals.as_ref().expect("totals").relative_drift;
+    eprintln!("disc: drift of the water's mass, the air's and the energy {drift:?}");
+    // (A cell counts whole for the material present: the totals move by cells.)
+    assert!(drift.iter().all(|&d| d < 1e-2), "{drift:?}");
 }
 
 /// The area of the cells whose `material` is 0 (the first material), on the composite
@@ -367,6 +415,7 @@ fn the_same_gas_on_both_sides_reproduces_sod() {
     let sharp = check(
         tube("verification/interface_same_gas_sod.ron"),
         1e-2,
+        1.5e-2,
         "interface-same-gas",
     );
     let single = run("verification/sod.ron", "interface-same-gas-single", &[]);

@@ -1,5 +1,5 @@
-//! What the hierarchy reports about itself: the integral of every component over the
-//! composite grid, and what it was doing last (for the message of a failed step).
+//! What the hierarchy reports about itself: the integral of every component (and of the
+//! module's totals) over the composite grid, and what it was doing last (for the message of a failed step).
 
 use super::Hierarchy;
 use crate::geometry::IndexBox;
@@ -21,8 +21,25 @@ impl Hierarchy<'_> {
     /// Integral of every component over the composite grid: each level's cells that no
     /// finer level covers, times their volume.
     pub fn composite_integrals(&self) -> Vec<f64> {
-        let ncomp = self.comps().len();
-        let mut sums = vec![0.0; ncomp];
+        self.composite_sum(self.comps().len(), &|p, q, out| {
+            for (c, v) in out.iter_mut().enumerate() {
+                *v = p.get(c, q);
+            }
+        })
+    }
+
+    /// The module's totals ([`crate::physics::PhysicsModule::totals`]) over the
+    /// composite grid (collective).
+    pub fn composite_totals(&self) -> Vec<f64> {
+        let physics = self.physics;
+        self.composite_sum(physics.totals().len(), &|p, q, out| physics.total_densities(p, q, out))
+    }
+
+    /// The sum over the composite grid of `n` densities per cell, `density(patch, cell,
+    /// out)`, times the cell volume (collective: the same bits on every rank count).
+    fn composite_sum(&self, n: usize, density: &dyn Fn(&crate::patch::Patch, crate::IntVect, &mut [f64])) -> Vec<f64> {
+        let mut sums = vec![0.0; n];
+        let mut cell = vec![0.0; n];
         for (l, lev) in self.levels.iter().enumerate() {
             let dx = self.geoms[l].dx();
             let vol = dx[0] * dx[1] * dx[2];
@@ -48,13 +65,14 @@ impl Hierarchy<'_> {
                 .enumerate()
                 .filter(|(i, _)| lev.level.is_local(*i))
             {
-                let mut part = vec![0.0; ncomp];
+                let mut part = vec![0.0; n];
                 for q in p.valid.cells() {
                     if covered.iter().any(|b| b.contains(q)) {
                         continue;
                     }
-                    for (c, s) in part.iter_mut().enumerate() {
-                        *s += p.get(c, q) * vol;
+                    density(p, q, &mut cell);
+                    for (s, v) in part.iter_mut().zip(&cell) {
+                        *s += v * vol;
                     }
                 }
                 mine.extend(part);
@@ -65,7 +83,7 @@ impl Hierarchy<'_> {
                 for (c, s) in sums.iter_mut().enumerate() {
                     *s += parts[owner][read[owner] + c];
                 }
-                read[owner] += ncomp;
+                read[owner] += n;
             }
         }
         sums

@@ -9,6 +9,7 @@ use crate::modules::Module;
 use crate::problems::{initialize, setup, InitialState, Setup};
 use crate::progress::Progress;
 use crate::summary::{RestartSummary, RunSummary};
+use crate::totals::Totals;
 use amr::boundary::Boundaries;
 use amr::cluster::RegridParams;
 use amr::comm::Comm;
@@ -193,6 +194,11 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
     if options.record_integrals {
         integrals.push(h.composite_integrals());
     }
+    let total_names = physics.module().totals();
+    let mut totals = (!total_names.is_empty()).then(|| Totals::new(total_names));
+    if let Some(totals) = totals.as_mut() {
+        totals.record(step, h.time(), h.composite_totals(), false);
+    }
 
     let final_time = deck.time.final_time;
     let mut progress = Progress::new(final_time, options.quiet || !root);
@@ -264,6 +270,9 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
         if options.record_integrals {
             integrals.push(h.composite_integrals());
         }
+        if let Some(totals) = totals.as_mut() {
+            totals.record(step, t_end, h.composite_totals(), false);
+        }
         let cells = total_cells(&h);
         peak_cells = peak_cells.max(cells);
         progress.step(step, t_end, t_end - time, cells);
@@ -319,6 +328,10 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
     let loop_seconds = loop_start.elapsed().as_secs_f64();
 
     let io_seconds = (plots.time + checkpoints.time).as_secs_f64();
+    if let Some(totals) = totals.as_mut() {
+        // The last step's row, whatever the history's stride.
+        totals.record(step, h.time(), h.composite_totals(), true);
+    }
     let summary = RunSummary::of_run(
         &deck.title,
         &h,
@@ -329,6 +342,7 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
         &plots.written,
         peak_cells,
         restarted_from,
+        totals,
     );
     if root {
         let summary_path = out_dir.join("run_summary.json");

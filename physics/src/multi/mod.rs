@@ -531,6 +531,31 @@ impl PhysicsModule for MultiMaterial {
         }
     }
 
+    /// The mass of each material (`mass_<material>`, where it is present) and the total
+    /// energy of the materials present.
+    fn totals(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.phases.iter().map(|p| format!("mass_{}", p.name())).collect();
+        names.push("total_energy".into());
+        names
+    }
+
+    fn total_densities(&self, state: &Patch, cell: amr::IntVect, out: &mut [f64]) {
+        out.fill(0.0);
+        let present = (0..self.phases.len())
+            .filter(|&m| state.get(self.levelset(m), cell) < 0.0)
+            .min_by(|&a, &b| {
+                state
+                    .get(self.levelset(a), cell)
+                    .total_cmp(&state.get(self.levelset(b), cell))
+            });
+        if let Some(m) = present {
+            let n = self.phases[m].solver().components().len();
+            let u: Vec<f64> = (0..n).map(|c| state.get(self.offsets[m] + c, cell)).collect();
+            out[m] = u[0];
+            out[self.phases.len()] = self.phases[m].total_energy(&u);
+        }
+    }
+
     fn criteria(&self) -> Vec<&'static str> {
         self.criteria.clone()
     }

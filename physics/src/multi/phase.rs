@@ -18,6 +18,10 @@ pub trait Phase: Send + Sync {
     /// The primitive state of the conserved components `u`.
     fn primitive(&self, u: &[f64]) -> Primitive;
 
+    /// The total energy per volume (internal and kinetic) of the conserved components
+    /// `u`.
+    fn total_energy(&self, u: &[f64]) -> f64;
+
     /// The conserved components of primitive state `w`, into `u`.
     fn conserved(&self, w: &Primitive, u: &mut [f64]);
 
@@ -61,6 +65,10 @@ impl Phase for GasPhase {
 
     fn primitive(&self, u: &[f64]) -> Primitive {
         self.euler.primitive(u)
+    }
+
+    fn total_energy(&self, u: &[f64]) -> f64 {
+        u[u.len() - 1]
     }
 
     fn conserved(&self, w: &Primitive, u: &mut [f64]) {
