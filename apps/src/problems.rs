@@ -58,7 +58,7 @@ pub fn setup(deck: &Deck) -> Setup {
 }
 
 fn conserved(physics: &dyn Module, s: &StateDeck) -> Vec<f64> {
-    physics.converter(&s.material)(&primitive(s))
+    physics.converter(&s.material)(&primitive(physics, s))
 }
 
 fn boundary(physics: &dyn Module, bc: &BoundaryDeck) -> BoundaryCondition {
@@ -114,7 +114,7 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &dyn Module, geom:
             profile,
         } => {
             let to_conserved = physics.converter(&base.material);
-            let w0 = primitive(&base);
+            let w0 = primitive(physics, &base);
             // Along an axis the phase is computed as it always was, so that decks written
             // before `wave_numbers` existed give the same numbers bit for bit.
             let phase: Box<dyn Fn([f64; 3]) -> f64 + Send + Sync> = match (axis, wave_numbers) {
@@ -138,7 +138,7 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &dyn Module, geom:
             let section = modules::of(&deck.physics);
             let gases = section.gases().expect("validated: a vortex is a problem of gases");
             let gamma = gases[&base.material].gamma;
-            let vortex = Vortex::new(geom, &center, strength, gamma, primitive(&base));
+            let vortex = Vortex::new(geom, &center, strength, gamma, primitive(physics, &base));
             Arc::new(move |x| to_conserved(&vortex.at(x)))
         }
         InitialDeck::ShearLayer {
@@ -150,7 +150,7 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &dyn Module, geom:
             perturbation,
         } => {
             let to_conserved = physics.converter(&inner.material);
-            let (wi, wo) = (primitive(&inner), primitive(&outer));
+            let (wi, wo) = (primitive(physics, &inner), primitive(physics, &outer));
             let (ylo, ly) = (geom.prob_lo[1], geom.prob_hi[1] - geom.prob_lo[1]);
             let (xlo, lx) = (geom.prob_lo[0], geom.prob_hi[0] - geom.prob_lo[0]);
             Arc::new(move |x| {
@@ -173,7 +173,7 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &dyn Module, geom:
             velocity,
         } => {
             let to_conserved = physics.converter(&base.material);
-            let w0 = primitive(&base);
+            let w0 = primitive(physics, &base);
             let phase = PlanePhase::new(geom, &wave_numbers);
             Arc::new(move |x| {
                 let s = phase.at(x).sin();

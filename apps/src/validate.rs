@@ -281,13 +281,14 @@ fn validate_initial(deck: &Deck, dim: usize) -> Result<(), Refusal> {
             // The temperature p / rho at the centre, T0 - (gamma - 1) eps^2 e / (8 gamma pi^2).
             let pi = std::f64::consts::PI;
             let drop = (gas.gamma - 1.0) * strength * strength * std::f64::consts::E / (8.0 * gas.gamma * pi * pi);
-            if !(strength.is_finite() && drop < base.pressure / base.density) {
+            let p = base.pressure.expect("an Euler state gives its pressure (validated)");
+            if !(strength.is_finite() && drop < p / base.density) {
                 return refuse(
                     "initial.strength",
                     format!(
                         "must be finite, and small enough that the core keeps a positive temperature \
                          (it would fall by {drop:.3} from p / rho = {:.3})",
-                        base.pressure / base.density
+                        p / base.density
                     ),
                 );
             }
@@ -371,6 +372,27 @@ fn validate_state(deck: &Deck, dim: usize, s: &StateDeck, field: &str) -> Result
     }
     if s.velocity.iter().any(|v| !v.is_finite()) {
         return refuse(format!("{field}.velocity"), "must be finite");
+    }
+    match (s.pressure, s.temperature) {
+        (Some(_), Some(_)) => {
+            return refuse(
+                format!("{field}.temperature"),
+                "is given with `pressure`: a state gives exactly one of the two",
+            )
+        }
+        (None, None) => {
+            return refuse(
+                format!("{field}.pressure"),
+                "is missing: give `pressure` or `temperature`",
+            )
+        }
+        (None, Some(t)) if !(t > 0.0 && t.is_finite()) => {
+            return refuse(
+                format!("{field}.temperature"),
+                format!("is {t}; a temperature must be positive and finite"),
+            )
+        }
+        _ => {}
     }
     modules::of(&deck.physics).validate_state(s, field)
 }

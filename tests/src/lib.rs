@@ -1,3 +1,4 @@
 pub mod elastoplastic;
 pub mod exact_riemann;
 pub mod harness;
+pub mod thermal_explosion;

@@ -10,6 +10,7 @@
 
 use amr::tagging::NamedCriterion;
 use physics::euler::eos::StiffenedGas;
+use physics::materials::thermal::SpecificHeat;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -240,7 +241,19 @@ pub enum PhysicsDeck {
     Euler { materials: BTreeMap<String, StiffenedGas> },
     /// Elastoplastic solid dynamics of one material (`physics::solid`). States name
     /// the material by its `name`.
-    Solid { material: MaterialDeck },
+    Solid {
+        material: MaterialDeck,
+        /// Tarver's chemistry, for a material with `reaction` kinetics: written
+        /// `reaction: ()` or with its parameters (default: absent, inert, as the
+        /// paper's sec. 3.1 runs). The state then carries the four species.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        reaction: Option<ReactionDeck>,
+        /// The isochoric specific heat instead of the material's: `Constant(2359.0)`
+        /// (the paper's MD-consistent value) or `Debye(...)` (eqs. S2.12-S2.13, the
+        /// parameters of `hmx.ron`) (default: absent, the material file's model).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        specific_heat: Option<SpecificHeat>,
+    },
     /// Several materials with sharp interfaces (`physics::multi`): level sets and the
     /// Riemann ghost-fluid method. `void_pressure` (default 0) is the pressure of void
     /// and the least pressure two materials in contact keep before they separate.
@@ -270,6 +283,20 @@ pub enum PhaseDeck {
     },
 }
 
+/// The chemistry of a reacting solid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReactionDeck {
+    /// Cells colder than this skip the chemistry, K (default: 400, where Tarver's
+    /// fastest step has a rate of 2.3e-8 /s; see `physics::solid::reaction`).
+    #[serde(default = "default_threshold_temperature")]
+    pub threshold_temperature: f64,
+}
+
+fn default_threshold_temperature() -> f64 {
+    physics::solid::reaction::DEFAULT_THRESHOLD_TEMPERATURE
+}
+
 /// A primitive state of one material.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -278,7 +305,14 @@ pub struct StateDeck {
     pub density: f64,
     /// One component per axis of the problem.
     pub velocity: Vec<f64>,
-    pub pressure: f64,
+    /// Pa; give this or `temperature`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure: Option<f64>,
+    /// K, instead of `pressure`, for a module whose materials have a caloric EOS (the
+    /// solid: the energy of that temperature at this density, with no athermal
+    /// elastic or plastic energy).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<f64>,
 }
 
 /// Where and how often output is written.

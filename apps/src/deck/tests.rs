@@ -97,3 +97,110 @@ fn every_deck_in_inputs_loads() {
     }
     assert!(count > 20, "{count} decks");
 }
+
+/// The thermal-explosion deck loads and round-trips; its start is a temperature (also
+/// from the command line), the reaction switch and the deck's specific heat reach the
+/// built module, and `reaction: ()` takes the default threshold.
+#[test]
+fn reacting_solid_deck_loads_with_a_temperature_and_round_trips() {
+    use crate::modules;
+    use physics::materials::thermal::SpecificHeat;
+    let path = verification_deck("thermal_explosion.ron");
+    let overrides = ["initial.background.temperature=1100".to_string()];
+    let (deck, resolved) = load_deck(&path, &overrides).unwrap_or_else(|e| panic!("{e}"));
+    let (again, _) = parse_deck(&resolved, &path, &[]).unwrap_or_else(|e| panic!("{e}\n{resolved}"));
+    assert_eq!(again, deck);
+    let InitialDeck::Regions { background, .. } = &deck.initial else {
+        panic!("a Regions deck");
+    };
+    assert_eq!((background.pressure, background.temperature), (None, Some(1100.0)));
+    let built = modules::of(&deck.physics).build(1);
+    let solid = built.solid().expect("a solid");
+    assert_eq!(solid.layout().nspecies, 4);
+    assert_eq!(solid.material().thermal.specific_heat, SpecificHeat::Constant(2359.0));
+    // The state starts at the temperature asked for.
+    let p = built.pressure_at_temperature("hmx_epp", 1900.0, 1100.0).unwrap();
+    let u = built.converter("hmx_epp")(&physics::euler::Primitive {
+        rho: 1900.0,
+        velocity: [0.0; 3],
+        p,
+    });
+    let e = u[solid.layout().energy] / 1900.0;
+    let t = solid.material().temperature(1900.0, e, 0.0);
+    assert!((t - 1100.0).abs() < 1e-9, "starts at {t} K");
+    assert_eq!(u[solid.layout().species], 1900.0, "all HMX");
+
+    let text = std::fs::read_to_string(&path).unwrap();
+    let short = text.replace("reaction: (threshold_temperature: 400.0)", "reaction: ()");
+    let (deck, _) = parse_deck(&short, &path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    let built = modules::of(&deck.physics).build(1);
+    let chemistry = built.solid().unwrap().chemistry().expect("reacting");
+    assert_eq!(
+        chemistry.options.threshold_temperature,
+        physics::solid::reaction::DEFAULT_THRESHOLD_TEMPERATURE
+    );
+    // Without `reaction` the module is inert and has no species.
+    let inert = text.replace("reaction: (threshold_temperature: 400.0),", "");
+    let (deck, resolved) = parse_deck(&inert, &path, &[]).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!resolved.contains("reaction: (threshold"), "{resolved}");
+    let built = modules::of(&deck.physics).build(1);
+    assert!(built.solid().unwrap().chemistry().is_none());
+    assert_eq!(built.solid().unwrap().layout().nspecies, 0);
+}
+
+/// States give exactly one of pressure and temperature, a reacting solid needs a
+/// material with kinetics, and the Euler gases take no temperature: refused by field.
+#[test]
+fn temperature_and_reaction_settings_are_refused_by_field() {
+    let explosion = "thermal_explosion.ron";
+    let cases = [
+        (
+            explosion,
+            "temperature: 1000.0",
+            "temperature: 1000.0, pressure: 1e5",
+            "initial.background.temperature",
+        ),
+        (explosion, "temperature: 1000.0", "", "initial.background.pressure"),
+        (
+            explosion,
+            "temperature: 1000.0",
+            "temperature: -5.0",
+            "initial.background.temperature",
+        ),
+        (
+            explosion,
+            "threshold_temperature: 400.0",
+            "threshold_temperature: -1.0",
+            "physics.reaction.threshold_temperature",
+        ),
+        (
+            explosion,
+            "specific_heat: Constant(2359.0)",
+            "specific_heat: Constant(-1.0)",
+            "physics.specific_heat.Constant",
+        ),
+        (
+            "copper_piston.ron",
+            "material: \"copper\")",
+            "material: \"copper\", reaction: ())",
+            "physics.reaction",
+        ),
+        (
+            "sod.ron",
+            "velocity: [0.0], pressure: 1.0)",
+            "velocity: [0.0], temperature: 300.0)",
+            "initial.background.temperature",
+        ),
+    ];
+    for (name, from, to, want) in cases {
+        let path = verification_deck(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains(from), "{name} has no `{from}`");
+        match parse_deck(&text.replace(from, to), &path, &[]) {
+            Err(DeckError::Invalid { field, reason, .. }) => {
+                assert_eq!(field, want, "{name}: `{to}`: {reason}")
+            }
+            other => panic!("{name} with `{to}`: expected a refusal of {want}, got {other:?}"),
+        }
+    }
+}

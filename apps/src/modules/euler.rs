@@ -42,13 +42,19 @@ impl ModuleDeck for EulerDeck<'_> {
                 format!("`{}` is not among physics.materials {known:?}", s.material),
             );
         };
-        if !(s.pressure + m.p_inf > 0.0 && s.pressure.is_finite()) {
+        let Some(pressure) = s.pressure else {
+            return refuse(
+                format!("{field}.temperature"),
+                "cannot set an Euler state: the stiffened gases have no caloric EOS; give `pressure`",
+            );
+        };
+        if !(pressure + m.p_inf > 0.0 && pressure.is_finite()) {
             let why = if m.p_inf == 0.0 {
-                format!("is {}; pressure must be positive", s.pressure)
+                format!("is {pressure}; pressure must be positive")
             } else {
                 format!(
-                    "is {}; it must exceed -p_inf = {} of `{}`",
-                    s.pressure, -m.p_inf, s.material
+                    "is {pressure}; it must exceed -p_inf = {} of `{}`",
+                    -m.p_inf, s.material
                 )
             };
             return refuse(format!("{field}.pressure"), why);
@@ -89,7 +95,7 @@ impl Module for EulerModule {
         let points: Vec<GasInflowPoint> = points
             .iter()
             .map(|p| {
-                let (state, gas) = (primitive(&p.state), self.gases[&p.state.material]);
+                let (state, gas) = (primitive(self, &p.state), self.gases[&p.state.material]);
                 GasInflowPoint {
                     time: p.time,
                     state,

@@ -36,7 +36,15 @@ pub use solid::MaterialDeck;
 pub fn of(physics: &PhysicsDeck) -> Box<dyn ModuleDeck + '_> {
     match physics {
         PhysicsDeck::Euler { materials } => Box::new(euler::EulerDeck(materials)),
-        PhysicsDeck::Solid { material } => Box::new(solid::SolidDeck(material)),
+        PhysicsDeck::Solid {
+            material,
+            reaction,
+            specific_heat,
+        } => Box::new(solid::SolidDeck {
+            material,
+            reaction,
+            specific_heat,
+        }),
         PhysicsDeck::MultiMaterial {
             materials,
             void_pressure,
@@ -101,18 +109,35 @@ pub trait Module: Any + Send + Sync {
         let _ = (background, regions);
         None
     }
+
+    /// The pressure of material `material` at density `rho` and temperature
+    /// `temperature`, for states that give a temperature; `None` (the default) for a
+    /// module without a caloric EOS, whose validation refuses such states.
+    fn pressure_at_temperature(&self, material: &str, rho: f64, temperature: f64) -> Option<f64> {
+        let _ = (material, rho, temperature);
+        None
+    }
 }
 
 /// Primitive to conserved state of one material.
 pub type Converter = Arc<dyn Fn(&Primitive) -> Vec<f64> + Send + Sync>;
 
-/// The primitive variables of a deck's state, the input of every [`Converter`].
-pub fn primitive(s: &StateDeck) -> Primitive {
+/// The primitive variables of a deck's (validated) state, the input of every
+/// [`Converter`]: a state given by its temperature takes the pressure of that
+/// temperature from the module.
+pub fn primitive(physics: &dyn Module, s: &StateDeck) -> Primitive {
     let mut velocity = [0.0; 3];
     velocity[..s.velocity.len()].copy_from_slice(&s.velocity);
+    let p = match (s.pressure, s.temperature) {
+        (Some(p), _) => p,
+        (None, Some(t)) => physics
+            .pressure_at_temperature(&s.material, s.density, t)
+            .expect("validated: a state gives a temperature only to a module with a caloric EOS"),
+        (None, None) => panic!("validated: a state gives its pressure or its temperature"),
+    };
     Primitive {
         rho: s.density,
         velocity,
-        p: s.pressure,
+        p,
     }
 }

@@ -85,14 +85,17 @@ impl ModuleDeck for MultiDeck<'_> {
                 format!("`{}` is not among physics.materials {known:?}", s.material),
             );
         };
+        let Some(pressure) = s.pressure else {
+            return refuse(
+                format!("{field}.temperature"),
+                "cannot set a gas's state: the stiffened gases have no caloric EOS; give `pressure`",
+            );
+        };
         let PhaseDeck::Gas { p_inf, .. } = self.materials[m].model;
-        if !(s.pressure + p_inf > 0.0 && s.pressure.is_finite()) {
+        if !(pressure + p_inf > 0.0 && pressure.is_finite()) {
             return refuse(
                 format!("{field}.pressure"),
-                format!(
-                    "is {}; it must exceed -p_inf = {} of `{}`",
-                    s.pressure, -p_inf, s.material
-                ),
+                format!("is {pressure}; it must exceed -p_inf = {} of `{}`", -p_inf, s.material),
             );
         }
         Ok(())
@@ -172,9 +175,9 @@ impl Module for MultiModule {
     fn paint_regions(&self, background: &StateDeck, regions: &[(Shape, StateDeck)]) -> Option<InitialState> {
         let regions: Vec<(Shape, usize, Primitive)> = regions
             .iter()
-            .map(|(shape, state)| (shape.clone(), self.index(&state.material), primitive(state)))
+            .map(|(shape, state)| (shape.clone(), self.index(&state.material), primitive(self, state)))
             .collect();
-        let background = (self.index(&background.material), primitive(background));
+        let background = (self.index(&background.material), primitive(self, background));
         // Where a material is not painted, it holds the state of its last region (the
         // background's if it has none): a physical state for its ghost values to start
         // from.

@@ -5,14 +5,15 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{primitive, Converter, Module, ModuleDeck};
-use crate::deck::{PhysicsDeck, StateDeck, TimedState};
+use crate::deck::{PhysicsDeck, ReactionDeck, StateDeck, TimedState};
 use crate::validate::{refuse, Refusal};
 use amr::boundary::BoundaryCondition;
 use amr::physics::PhysicsModule;
 use physics::euler::Primitive;
 use physics::materials::eos::Eos;
+use physics::materials::thermal::SpecificHeat;
 use physics::materials::Material;
-use physics::solid::Solid;
+use physics::solid::{ReactionOptions, Solid, SolidOptions};
 use serde::{Deserialize, Serialize};
 use std::any::Any;
 use std::sync::Arc;
@@ -58,14 +59,35 @@ impl<'de> Deserialize<'de> for MaterialDeck {
     }
 }
 
-/// The deck's `Solid` section: its material.
-pub struct SolidDeck<'a>(pub &'a MaterialDeck);
+/// The deck's `Solid` section: its material, the chemistry switch and the specific
+/// heat that replaces the material's (see [`PhysicsDeck::Solid`]). Strength (EPP or
+/// M-JC) is the material file's choice: `hmx_epp` (EPP, constant Cv) or `hmx` (M-JC,
+/// Debye Cv).
+pub struct SolidDeck<'a> {
+    pub material: &'a MaterialDeck,
+    pub reaction: &'a Option<ReactionDeck>,
+    pub specific_heat: &'a Option<SpecificHeat>,
+}
+
+impl SolidDeck<'_> {
+    /// The loaded material with the deck's specific heat, if it gives one.
+    fn material(&self) -> Result<Material, Refusal> {
+        let MaterialDeck::Inline(m) = self.material else {
+            return refuse("physics.material", "has not been loaded");
+        };
+        let mut m = (**m).clone();
+        if let Some(cv) = self.specific_heat {
+            m.thermal.specific_heat = cv.clone();
+        }
+        Ok(m)
+    }
+}
 
 impl ModuleDeck for SolidDeck<'_> {
     /// A material file is replaced by the material it holds (see [`MaterialDeck`]); the
     /// error names the material file, line and field.
     fn loaded(&self) -> Result<Option<PhysicsDeck>, Refusal> {
-        let MaterialDeck::File(name) = self.0 else {
+        let MaterialDeck::File(name) = self.material else {
             return Ok(None);
         };
         let material = crate::materials_cli::find_material(name).map_err(|reason| Refusal {
@@ -74,23 +96,46 @@ impl ModuleDeck for SolidDeck<'_> {
         })?;
         Ok(Some(PhysicsDeck::Solid {
             material: MaterialDeck::Inline(Box::new(material)),
+            reaction: self.reaction.clone(),
+            specific_heat: self.specific_heat.clone(),
         }))
     }
 
     fn validate(&self) -> Result<(), Refusal> {
-        match self.0 {
-            MaterialDeck::Inline(m) => m.validate().map_err(|e| Refusal {
-                field: format!("physics.material.{}", e.field),
+        let m = match self.material {
+            MaterialDeck::Inline(m) => m,
+            MaterialDeck::File(name) => return refuse("physics.material", format!("`{name}` has not been loaded")),
+        };
+        m.validate().map_err(|e| Refusal {
+            field: format!("physics.material.{}", e.field),
+            reason: e.reason,
+        })?;
+        if let Some(cv) = self.specific_heat {
+            cv.validate().map_err(|e| Refusal {
+                field: format!("physics.specific_heat.{}", e.field),
                 reason: e.reason,
-            }),
-            MaterialDeck::File(name) => refuse("physics.material", format!("`{name}` has not been loaded")),
+            })?;
         }
+        if let Some(r) = self.reaction {
+            if m.reaction.is_none() {
+                return refuse(
+                    "physics.reaction",
+                    format!("`{}` has no `reaction` kinetics: it cannot react", m.name),
+                );
+            }
+            let t = r.threshold_temperature;
+            if !(t >= 0.0 && t.is_finite()) {
+                return refuse(
+                    "physics.reaction.threshold_temperature",
+                    format!("is {t}; it must be zero or positive and finite"),
+                );
+            }
+        }
+        Ok(())
     }
 
     fn validate_state(&self, s: &StateDeck, field: &str) -> Result<(), Refusal> {
-        let MaterialDeck::Inline(m) = self.0 else {
-            return refuse("physics.material", "has not been loaded");
-        };
+        let m = &self.material()?;
         if s.material != m.name {
             return refuse(
                 format!("{field}.material"),
@@ -102,15 +147,20 @@ impl ModuleDeck for SolidDeck<'_> {
         }
         // The state must be one the solver can start from: a finite energy and a
         // positive squared longitudinal sound speed.
-        let e = m.eos.energy(s.density, s.pressure);
+        let (pressure, what, value) = match (s.pressure, s.temperature) {
+            (Some(p), _) => (p, "pressure", p),
+            (None, Some(t)) => (pressure_at_temperature(m, s.density, t), "temperature", t),
+            (None, None) => return refuse(format!("{field}.pressure"), "is missing"),
+        };
+        let e = m.eos.energy(s.density, pressure);
         let c2 = m.eos.sound_speed_squared(s.density, e);
-        let g = m.strength.as_ref().map_or(0.0, |st| st.shear_modulus_at(s.pressure));
-        if !(s.pressure.is_finite() && e.is_finite() && c2 + 4.0 * g / (3.0 * s.density) > 0.0) {
+        let g = m.strength.as_ref().map_or(0.0, |st| st.shear_modulus_at(pressure));
+        if !(pressure.is_finite() && e.is_finite() && c2 + 4.0 * g / (3.0 * s.density) > 0.0) {
             return refuse(
-                format!("{field}.pressure"),
+                format!("{field}.{what}"),
                 format!(
-                    "is {}; `{}` has no sound speed at this density and pressure (tension beyond its limit)",
-                    s.pressure, m.name
+                    "is {value}; `{}` has no sound speed at this density and {what} (tension beyond its limit)",
+                    m.name
                 ),
             );
         }
@@ -118,17 +168,32 @@ impl ModuleDeck for SolidDeck<'_> {
     }
 
     fn build(&self, dim: usize) -> Box<dyn Module> {
-        let MaterialDeck::Inline(m) = self.0 else {
-            panic!("a parsed deck holds its solid material, not a file name");
+        let material = self
+            .material()
+            .expect("a parsed deck holds its solid material, not a file name");
+        let options = SolidOptions {
+            reaction: self.reaction.as_ref().map(|r| ReactionOptions {
+                threshold_temperature: r.threshold_temperature,
+            }),
         };
-        Box::new(Solid::new(dim, (**m).clone()))
+        Box::new(Solid::with_options(dim, material, options))
     }
+}
+
+/// The pressure of `m` at density `rho` and temperature `t` with no athermal elastic
+/// or plastic energy (the caloric EOS, then the EOS).
+fn pressure_at_temperature(m: &Material, rho: f64, t: f64) -> f64 {
+    m.eos.pressure(rho, m.energy_at_temperature(rho, t, 0.0))
 }
 
 /// The solid has one material: every state converts the same way.
 impl Module for Solid {
     fn module(&self) -> &dyn PhysicsModule {
         self
+    }
+
+    fn pressure_at_temperature(&self, _material: &str, rho: f64, temperature: f64) -> Option<f64> {
+        Some(pressure_at_temperature(self.material(), rho, temperature))
     }
 
     fn converter(&self, _material: &str) -> Converter {
@@ -141,7 +206,7 @@ impl Module for Solid {
             .iter()
             .map(|p| InflowPoint {
                 time: p.time,
-                state: primitive(&p.state),
+                state: primitive(self, &p.state),
             })
             .collect();
         let solid = self.clone();

@@ -2,6 +2,7 @@
 //! refinement criteria.
 
 use super::layout::stress_pairs;
+use super::reaction::Chemistry;
 use super::state::{for_each_cell, tensor_entry, CellState};
 use super::{Solid, AXIS_NAMES};
 use amr::patch::Patch;
@@ -63,7 +64,9 @@ pub fn check_state(solid: &Solid, state: &Patch) -> Result<(), BadCell> {
 /// stored `dev_stress_ij`, the Cauchy normal stresses `stress_ii = -p + S_ii` of the
 /// problem's axes, `von_mises`, `plastic_strain` and `temperature`
 /// (`plastic_strain_rate` and the M-JC localization latch `localized`, 0 or 1, are
-/// components).
+/// components); a reacting solid adds the mass fractions `Y_hmx`, `Y_fragments`,
+/// `Y_intermediate`, `Y_final` and `reaction_rate`, the heat release per volume
+/// `rho Qdot(Y, T)` (W/m^3) of the cell's state.
 pub fn plot_fields(solid: &Solid) -> Vec<String> {
     let dim = solid.dim();
     let mut names: Vec<String> = solid.components.iter().map(|c| c.name.clone()).collect();
@@ -80,6 +83,10 @@ pub fn plot_fields(solid: &Solid) -> Vec<String> {
     }
     for name in ["von_mises", "plastic_strain", "temperature"] {
         names.push(name.into());
+    }
+    if solid.chemistry().is_some() {
+        names.extend(super::reaction::mass_fraction_fields());
+        names.push("reaction_rate".into());
     }
     names
 }
@@ -107,7 +114,13 @@ pub fn derive_plot_fields(solid: &Solid, state: &Patch, region: &amr::IndexBox, 
         values.extend((0..dim).map(|a| -pressure + tensor_entry(&c.stress, a, a)));
         values.push(c.stress.von_mises());
         values.push(c.plastic_strain);
-        values.push(solid.temperature(&c));
+        let temperature = solid.temperature(&c);
+        values.push(temperature);
+        if let Some(chemistry) = solid.chemistry() {
+            let y = Chemistry::mass_fractions(solid, u);
+            values.extend_from_slice(&y);
+            values.push(chemistry.heat_release_per_volume(c.rho, &y, temperature));
+        }
         for (n, v) in values.into_iter().enumerate() {
             out[[n, k, j, i]] = v;
         }

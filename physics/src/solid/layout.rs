@@ -35,11 +35,28 @@ pub struct Layout {
     /// The M-JC localization latch (not transported): 0 until the cell meets the
     /// localization criterion, then 1 for good (see [`super::plasticity`]).
     pub localized: usize,
+    /// First of the species partial densities `rho Y_i` (Tarver's four, in the order
+    /// of [`SPECIES`]), stored after every other component when the module reacts.
+    pub species: usize,
+    /// 0 (inert) or 4.
+    pub nspecies: usize,
     pub ncomp: usize,
 }
 
+/// Names of Tarver's four species (the paper's Y1-Y4): HMX, fragments, intermediate
+/// gases, final gases.
+pub const SPECIES: [&str; 4] = ["hmx", "fragments", "intermediate", "final"];
+
 impl Layout {
+    /// The layout of an inert solid.
     pub fn new(dim: usize) -> Self {
+        Self::with_species(dim, 0)
+    }
+
+    /// The layout with `nspecies` (0 or 4) species partial densities at the end, so
+    /// that every other component keeps its index.
+    pub fn with_species(dim: usize, nspecies: usize) -> Self {
+        assert!(nspecies == 0 || nspecies == SPECIES.len());
         let energy = dim + 1;
         let stress = dim + 2;
         let nstress = stress_pairs(dim).len();
@@ -54,7 +71,9 @@ impl Layout {
             elastic_energy: plastic_strain + 2,
             strain_rate: plastic_strain + 3,
             localized: plastic_strain + 4,
-            ncomp: plastic_strain + 5,
+            species: plastic_strain + 5,
+            nspecies,
+            ncomp: plastic_strain + 5 + nspecies,
         }
     }
 
@@ -68,8 +87,8 @@ impl Layout {
     }
 }
 
-/// Largest number of stored components (3-D), for fixed-size cell buffers.
-pub const MAX_COMP: usize = 16;
+/// Largest number of stored components (3-D with species), for fixed-size cell buffers.
+pub const MAX_COMP: usize = 20;
 
 /// Slots of a rotated state (the face normal is axis `n`, the transverse axes `t1`,
 /// `t2`): primitive in reconstruction, conserved or flux in the Riemann solver.
@@ -146,7 +165,10 @@ mod tests {
         for dim in 1..=3 {
             let layout = Layout::new(dim);
             assert_eq!(layout.ncomp, 2 + dim + stress_pairs(dim).len() + 5);
-            assert!(layout.ncomp <= MAX_COMP);
+            let reacting = Layout::with_species(dim, 4);
+            assert_eq!(reacting.ncomp, layout.ncomp + 4);
+            assert_eq!(reacting.species, layout.ncomp);
+            assert!(reacting.ncomp <= MAX_COMP);
             for d in 0..dim {
                 // Axes in the rotated frame of a sweep along d: normal first.
                 let perm: Vec<usize> = std::iter::once(d).chain((0..dim).filter(|&a| a != d)).collect();

@@ -34,13 +34,25 @@
 //! State components ([`layout`]): `density`, the momenta, `total_energy`, the stored
 //! `rho_dev_stress_*` components, `rho_plastic_strain`, `rho_plastic_energy`,
 //! `rho_elastic_energy`, and, not transported, the `plastic_strain_rate` of the last
-//! correction and the M-JC localization latch `localized`.
+//! correction and the M-JC localization latch `localized`; with reaction
+//! ([`SolidOptions::reaction`]) Tarver's four species partial densities `rho_Y_*`
+//! after them.
+//!
+//! Reaction ([`reaction`]): the species are advected in conservative form by the
+//! sweeps (their fluxes the mass flux times the upwind mass fractions) and react in
+//! the module's [`PhysicsModule::split_step`], once per step of a level after the RK
+//! stages and their plastic corrections (Lie splitting, the order of eqs.
+//! S1.11-S1.12: the flow step gives `e*` and `T*`, the chemistry then raises `T` and
+//! `e` at constant density and velocity). `total_energy` holds kinetic and internal
+//! energy only; the chemical energy is `sum_j h_j rho Y_j` with Tarver's species
+//! enthalpies, and their sum is what the split conserves.
 
 pub mod fields;
 pub mod hllc;
 pub mod layout;
 mod operator;
 pub mod plasticity;
+pub mod reaction;
 pub mod sources;
 pub mod state;
 pub mod sweep;
@@ -52,8 +64,9 @@ use amr::component::{ComponentInfo, Interpolation};
 use amr::patch::Patch;
 use amr::physics::{BadCell, FaceFluxes, PatchGeometry, PhysicsModule};
 use hllc::FaceState;
-use layout::{stress_pairs, Layout, NSLOT, P, RHO};
+use layout::{stress_pairs, Layout, NSLOT, P, RHO, SPECIES};
 use ndarray::Array4;
+pub use reaction::ReactionOptions;
 use state::CellState;
 
 const AXIS_NAMES: [&str; 3] = ["x", "y", "z"];
@@ -70,13 +83,37 @@ pub struct Solid {
     /// `K0 = rho0 G(p0)` of the ambient state: the part of `rho G` whose stress source
     /// is written as fluxes (see [`sweep`]).
     reference_stiffness: f64,
+    /// The chemistry, when the module reacts.
+    reaction: Option<reaction::Chemistry>,
+}
+
+/// What a solid module includes beyond its material's mechanics.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SolidOptions {
+    /// Tarver's chemistry (the material must have `reaction` kinetics); `None`: inert,
+    /// no species in the state.
+    pub reaction: Option<ReactionOptions>,
 }
 
 impl Solid {
-    /// A module for `dim` dimensions of `material` (a validated material).
+    /// An inert module for `dim` dimensions of `material` (a validated material).
     pub fn new(dim: usize, material: Material) -> Self {
+        Self::with_options(dim, material, SolidOptions::default())
+    }
+
+    /// A module for `dim` dimensions of `material` (a validated material) with
+    /// `options`. Panics if reaction is asked of a material without kinetics (the
+    /// deck's validation refuses that first).
+    pub fn with_options(dim: usize, material: Material, options: SolidOptions) -> Self {
         assert!((1..=3).contains(&dim));
-        let layout = Layout::new(dim);
+        let reaction = options.reaction.map(|o| {
+            let kinetics = material
+                .reaction
+                .clone()
+                .expect("a reacting solid's material has reaction kinetics");
+            reaction::Chemistry::new(kinetics, o)
+        });
+        let layout = Layout::with_species(dim, if reaction.is_some() { SPECIES.len() } else { 0 });
         let mut components = vec![ComponentInfo::conserved_scalar("density")];
         for (d, axis) in AXIS_NAMES.iter().enumerate().take(dim) {
             components.push(ComponentInfo::conserved_vector_component(
@@ -105,6 +142,9 @@ impl Solid {
             interpolation: Interpolation::PiecewiseConstant,
             ..ComponentInfo::pointwise_scalar("localized")
         });
+        for name in SPECIES.iter().take(layout.nspecies) {
+            components.push(ComponentInfo::conserved_scalar(&format!("rho_Y_{name}")));
+        }
         debug_assert_eq!(components.len(), layout.ncomp);
         let thermal_strength = material.strength.as_ref().is_some_and(|s| {
             s.melt != Melt::Never
@@ -123,7 +163,18 @@ impl Solid {
             components,
             thermal_strength,
             reference_stiffness,
+            reaction,
         }
+    }
+
+    /// The chemistry, when the module reacts.
+    pub fn chemistry(&self) -> Option<&reaction::Chemistry> {
+        self.reaction.as_ref()
+    }
+
+    /// The state's layout (component indices).
+    pub fn layout(&self) -> &Layout {
+        &self.layout
     }
 
     pub fn dim(&self) -> usize {
@@ -139,8 +190,25 @@ impl Solid {
     }
 
     /// The conserved state of a stress-free, undeformed-history cell at density `rho`,
-    /// velocity `velocity` and pressure `p`.
+    /// velocity `velocity` and pressure `p` (unreacted: all HMX, `Y_hmx = 1`, when
+    /// the module reacts).
     pub fn conserved(&self, rho: f64, velocity: [f64; 3], p: f64) -> Vec<f64> {
+        self.conserved_at_energy(rho, velocity, self.material.eos.energy(rho, p))
+    }
+
+    /// [`Solid::conserved`] at temperature `temperature` instead of a pressure (the
+    /// caloric EOS, [`Material::energy_at_temperature`], with no athermal elastic or
+    /// plastic energy).
+    pub fn conserved_at_temperature(&self, rho: f64, velocity: [f64; 3], temperature: f64) -> Vec<f64> {
+        self.conserved_at_energy(
+            rho,
+            velocity,
+            self.material.energy_at_temperature(rho, temperature, 0.0),
+        )
+    }
+
+    /// The conserved state at specific internal energy `e`.
+    fn conserved_at_energy(&self, rho: f64, velocity: [f64; 3], e: f64) -> Vec<f64> {
         let l = &self.layout;
         let mut u = vec![0.0; l.ncomp];
         u[0] = rho;
@@ -149,7 +217,10 @@ impl Solid {
             u[1 + d] = rho * velocity[d];
             ke += 0.5 * rho * velocity[d] * velocity[d];
         }
-        u[l.energy] = rho * self.material.eos.energy(rho, p) + ke;
+        u[l.energy] = rho * e + ke;
+        if l.nspecies > 0 {
+            u[l.species] = rho;
+        }
         u
     }
 
@@ -216,6 +287,14 @@ impl PhysicsModule for Solid {
 
     fn correct_state(&self, state: &mut Patch, _geom: &PatchGeometry, dt: f64) {
         plasticity::correct(self, state, dt);
+    }
+
+    /// The chemistry over the step, after its RK stages (see [`reaction`]).
+    fn split_step(&self, state: &mut Patch, _geom: &PatchGeometry, _t: f64, dt: f64) -> Result<(), BadCell> {
+        match &self.reaction {
+            Some(chemistry) => chemistry.split_step(self, state, dt),
+            None => Ok(()),
+        }
     }
 
     /// Refluxing corrects the conserved stress and energies of the coarse cells beside

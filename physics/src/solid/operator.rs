@@ -58,6 +58,10 @@ pub fn rhs<const NT: usize>(
         let slots = line_slots::<NT>();
 
         line.resize(lines.len);
+        let nspecies = layout.nspecies;
+        if nspecies > 0 {
+            line.resize_species(lines.len);
+        }
         let fdata = fluxes.axes[d].as_slice_mut().expect("flux array is contiguous");
         let inv_dx = 1.0 / geom.dx[d];
 
@@ -67,6 +71,29 @@ pub fn rhs<const NT: usize>(
                 gather_cell::<NT>(solid, &mut line, m, data, o, lines.comp.grown, &slot_comp);
             }
             line.fluxes::<NT>(solid);
+            if nspecies > 0 {
+                for m in 0..lines.len + 2 * GHOST {
+                    let o = start.grown + m * lines.step.grown;
+                    let inv_rho = 1.0 / data[o];
+                    for i in 0..nspecies {
+                        line.species[i][m] = data[(layout.species + i) * lines.comp.grown + o] * inv_rho;
+                    }
+                }
+                line.species_fluxes();
+                for (f, fl) in line.species_flux.iter().enumerate() {
+                    let o = start.face + f * lines.step.face;
+                    for (i, v) in fl.iter().enumerate() {
+                        fdata[(layout.species + i) * lines.comp.face + o] = *v;
+                    }
+                }
+                for m in 0..lines.len {
+                    let o = start.cell + m * lines.step.cell;
+                    let (lo, hi) = (&line.species_flux[m], &line.species_flux[m + 1]);
+                    for i in 0..nspecies {
+                        rhs_data[(layout.species + i) * lines.comp.cell + o] -= (hi[i] - lo[i]) * inv_dx;
+                    }
+                }
+            }
 
             for (f, fl) in line.flux.iter().enumerate() {
                 let o = start.face + f * lines.step.face;
@@ -87,7 +114,7 @@ pub fn rhs<const NT: usize>(
             }
         });
         // Components no flux carries (the plastic strain rate) have zero flux.
-        for c in 0..layout.ncomp {
+        for c in 0..layout.species {
             if !slots.iter().any(|&s| slot_comp[s] == c) {
                 fdata[c * lines.comp.face..(c + 1) * lines.comp.face].fill(0.0);
             }

@@ -17,6 +17,15 @@
 //! Characteristic (not component-wise) reconstruction keeps the elastic precursor and
 //! the plastic shock free of oscillations. A face whose reconstructed state has no
 //! positive density or squared longitudinal sound speed falls back to first order.
+//!
+//! Species mass fractions (a reacting solid, [`Line::species_fluxes`]) are passive
+//! scalars of the same fan: WENO-Z on `Y_i` as they are, clipped at zero and
+//! normalised to sum one at each face, and the flux `rho Y_i u` of the HLLC is the
+//! face's mass flux times the `Y_i` of the side upwind of the contact (the star
+//! state carries `Y` unchanged across the longitudinal wave, so
+//! `F_K + S_K (U*_K - U_K) = Y_K (F_rho,K + S_K (rho*_K - rho_K))`), which is the
+//! side the mass flux comes from. The species fluxes therefore add up to the mass
+//! flux, and the partial densities to the density.
 
 use super::hllc::{hllc, FaceState};
 use super::layout::{line_slots, EEL, EPL, NSLOT, P, PLASTIC_STRAIN, RHO, SNN, SNT1, ST1, ST12, UN, UT1};
@@ -44,6 +53,14 @@ pub struct Line {
     /// Velocity at each face in the rotated frame (normal first), for the gradients
     /// of the stress sources.
     pub velocity: Vec<[f64; 3]>,
+    /// Whether each face fell back to first order (the cell states).
+    first_order: Vec<bool>,
+    /// Species mass fractions of the cells (a reacting solid only).
+    pub species: [Vec<f64>; 4],
+    species_left: [Vec<f64>; 4],
+    species_right: [Vec<f64>; 4],
+    /// Species partial-density flux through each face.
+    pub species_flux: Vec<[f64; 4]>,
 }
 
 /// The eigenvector coefficients of the face between cells `a` and `b` (their mean
@@ -110,6 +127,58 @@ impl Line {
         }
         self.flux.resize(ncells + 1, [0.0; NSLOT]);
         self.velocity.resize(ncells + 1, [0.0; 3]);
+        self.first_order.resize(ncells + 1, false);
+    }
+
+    /// Sizes the species arrays for `ncells` valid cells.
+    pub fn resize_species(&mut self, ncells: usize) {
+        for v in self.species.iter_mut() {
+            v.resize(ncells + 2 * GHOST, 0.0);
+        }
+        for v in self.species_left.iter_mut().chain(self.species_right.iter_mut()) {
+            v.resize(ncells + 1, 0.0);
+        }
+        self.species_flux.resize(ncells + 1, [0.0; 4]);
+    }
+
+    /// The species fluxes at every face (after [`Line::fluxes`], whose mass fluxes
+    /// and first-order fallbacks they follow; see the module docs).
+    pub fn species_fluxes(&mut self) {
+        let nf = self.flux.len();
+        for i in 0..4 {
+            reconstruct_plain(
+                &self.species[i],
+                &mut self.species_left[i],
+                &mut self.species_right[i],
+                nf,
+            );
+        }
+        for f in 0..nf {
+            let mass = self.flux[f][RHO];
+            let (side, cell) = if mass >= 0.0 {
+                (&self.species_left, f + GHOST - 1)
+            } else {
+                (&self.species_right, f + GHOST)
+            };
+            let mut y = [0.0; 4];
+            for (i, v) in y.iter_mut().enumerate() {
+                *v = if self.first_order[f] {
+                    self.species[i][cell]
+                } else {
+                    side[i][f]
+                }
+                .max(0.0);
+            }
+            let sum: f64 = y.iter().sum();
+            if !(sum > 0.0 && sum.is_finite()) {
+                // A reconstruction without any positive fraction: the upwind cell's.
+                for (i, v) in y.iter_mut().enumerate() {
+                    *v = self.species[i][cell].max(0.0);
+                }
+            }
+            let scale = mass / y.iter().sum::<f64>();
+            self.species_flux[f] = y.map(|v| v * scale);
+        }
     }
 
     /// Computes `flux` and `velocity` from the cell arrays. `NT` is the number of
@@ -125,8 +194,14 @@ impl Line {
                 r[s] = self.right[s][f];
             }
             let (fl, fr) = match (solid.face_state(l), solid.face_state(r)) {
-                (Some(a), Some(b)) => (a, b),
-                _ => (self.cell_state(f + GHOST - 1), self.cell_state(f + GHOST)),
+                (Some(a), Some(b)) => {
+                    self.first_order[f] = false;
+                    (a, b)
+                }
+                _ => {
+                    self.first_order[f] = true;
+                    (self.cell_state(f + GHOST - 1), self.cell_state(f + GHOST))
+                }
             };
             let (mut flux, velocity) = hllc::<NT>(&fl, &fr);
             add_stress_flux::<NT>(&mut flux, &velocity, solid.reference_stiffness);

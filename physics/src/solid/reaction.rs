@@ -1,0 +1,146 @@
+//! Tarver's chemistry in the solid: the stiff source split from the flow step.
+//!
+//! Order of the splitting, in one step of a level over `[t, t + dt]`:
+//!
+//! 1. the SSP-RK3 stages advance every conserved component, the species partial
+//!    densities `rho Y_i` included (advected, no source), each stage followed by the
+//!    plastic correction: this gives the paper's `e*` ("solving Eq. (S1.3) omitting
+//!    Q_R") and with it `T* = T(rho, e*)` (eq. S1.5, [`crate::materials::Material::temperature`]);
+//! 2. this split step ([`amr::physics::PhysicsModule::split_step`], Lie splitting):
+//!    cell by cell, at constant density and velocity, the species and the
+//!    temperature are integrated together over `dt` by the library's L-stable
+//!    Rosenbrock method ([`TarverKinetics::advance`]), `dY/dt = w(Y, T)`,
+//!    `Cv(T) dT/dt = Qdot(Y, T)`: eq. S1.11 integrated implicitly instead of by one
+//!    explicit step. The released heat `q = -sum_j h_j (Y_j(t + dt) - Y_j(t))` raises
+//!    the specific internal energy, `e = e* + q = e* + int_{T*}^{T^{n+1}} Cv dT`
+//!    (eq. S1.12, with `Cv` constant or temperature dependent), and the pressure then
+//!    follows from the same EOS for reactants and products, as in the paper;
+//! 3. the framework's state check, then (if any) diffusion.
+//!
+//! Energy accounting: the `total_energy` component is `rho (e + u^2/2)` with the EOS's
+//! internal energy, exactly as in the inert solid; the chemical energy is
+//! `sum_j h_j rho Y_j` with Tarver's species enthalpies relative to HMX
+//! ([`TarverKinetics::species_enthalpies`]: 0, Q1, Q1 + Q2, Q1 + Q2 + Q3). Transport
+//! conserves both separately (conservative fluxes, refluxed); the split step moves
+//! `rho q` from the second to the first, so the total `rho E + sum_j h_j rho Y_j` is
+//! conserved to rounding whatever the accuracy of the ODE solve.
+//!
+//! Cells colder than [`ReactionOptions::threshold_temperature`] skip the solve: their
+//! rates are negligible (at the default 400 K the fastest step, A -> B, has
+//! `k1 = exp(48.7 - 52.7 kcal/mol / (R 400 K)) = 2.3e-8 /s`, so a cell held there for a
+//! millisecond converts 2e-11 of its HMX). A solve that fails is a [`BadCell`] naming
+//! the cell and its temperature.
+
+use super::layout::SPECIES;
+use super::state::{update_each_cell, CellState};
+use super::Solid;
+use crate::materials::reaction::{ReactionState, TarverKinetics};
+use amr::patch::Patch;
+use amr::physics::BadCell;
+
+/// The deck's parameters of the chemistry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReactionOptions {
+    /// Cells below this temperature (K) skip the chemistry (see the module docs).
+    pub threshold_temperature: f64,
+}
+
+/// The default threshold temperature, K (see the module docs).
+pub const DEFAULT_THRESHOLD_TEMPERATURE: f64 = 400.0;
+
+impl Default for ReactionOptions {
+    fn default() -> Self {
+        ReactionOptions {
+            threshold_temperature: DEFAULT_THRESHOLD_TEMPERATURE,
+        }
+    }
+}
+
+/// The kinetics of a reacting solid and its options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chemistry {
+    pub kinetics: TarverKinetics,
+    pub options: ReactionOptions,
+    /// `h_j` of the species, J/kg.
+    enthalpies: [f64; 4],
+}
+
+impl Chemistry {
+    pub fn new(kinetics: TarverKinetics, options: ReactionOptions) -> Self {
+        let enthalpies = kinetics.species_enthalpies();
+        Chemistry {
+            kinetics,
+            options,
+            enthalpies,
+        }
+    }
+
+    /// The chemical energy per volume `sum_j h_j rho Y_j` of partial densities
+    /// `rho_y`, J/m^3.
+    pub fn chemical_energy(&self, rho_y: &[f64]) -> f64 {
+        (0..4).map(|j| self.enthalpies[j] * rho_y[j]).sum()
+    }
+
+    /// Mass fractions of a cell's partial densities (`u` the cell's components).
+    pub fn mass_fractions(solid: &Solid, u: &[f64]) -> [f64; 4] {
+        let inv_rho = 1.0 / u[0];
+        std::array::from_fn(|i| u[solid.layout.species + i] * inv_rho)
+    }
+
+    /// Heat release per volume `rho Qdot(Y, T)` of a cell, W/m^3.
+    pub fn heat_release_per_volume(&self, rho: f64, y: &[f64; 4], temperature: f64) -> f64 {
+        rho * self.kinetics.heat_release_rate(y, temperature)
+    }
+
+    /// The split step over `dt` on the valid cells of `state` (see the module docs).
+    pub fn split_step(&self, solid: &Solid, state: &mut Patch, dt: f64) -> Result<(), BadCell> {
+        let layout = solid.layout;
+        let valid = state.valid;
+        let thermal = &solid.material.thermal;
+        let mut failure: Option<BadCell> = None;
+        update_each_cell(state, layout.ncomp, &valid, |p, u| {
+            if failure.is_some() {
+                return;
+            }
+            // An unphysical cell is left for the state check to report.
+            if u[..layout.ncomp].iter().any(|v| !v.is_finite()) || u[0] <= 0.0 {
+                return;
+            }
+            let c = CellState::new(&layout, u);
+            let temperature = solid.temperature(&c);
+            if temperature.is_nan() {
+                failure = Some(BadCell::new(p, "temperature", temperature, "not a number"));
+                return;
+            }
+            if temperature < self.options.threshold_temperature {
+                return;
+            }
+            let mut rs = ReactionState {
+                mass_fractions: Self::mass_fractions(solid, u),
+                temperature,
+            };
+            match self.kinetics.advance(&mut rs, c.rho, dt, thermal) {
+                Ok(step) => {
+                    u[layout.energy] += c.rho * step.heat_released;
+                    for (i, y) in rs.mass_fractions.iter().enumerate() {
+                        u[layout.species + i] = c.rho * y;
+                    }
+                }
+                Err(_) => {
+                    failure = Some(BadCell::new(
+                        p,
+                        "temperature",
+                        temperature,
+                        "the implicit reaction solve failed over the step",
+                    ));
+                }
+            }
+        });
+        failure.map_or(Ok(()), Err)
+    }
+}
+
+/// Names of the species mass-fraction plot fields, `Y_hmx`.. (the paper's Y1-Y4).
+pub fn mass_fraction_fields() -> impl Iterator<Item = String> {
+    SPECIES.iter().map(|s| format!("Y_{s}"))
+}
