@@ -144,3 +144,90 @@ impl Chemistry {
 pub fn mass_fraction_fields() -> impl Iterator<Item = String> {
     SPECIES.iter().map(|s| format!("Y_{s}"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::materials::load_material;
+    use crate::solid::SolidOptions;
+    use amr::IndexBox;
+
+    fn hmx(threshold: f64) -> Solid {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../inputs/materials/hmx_epp.ron");
+        let options = SolidOptions {
+            reaction: Some(ReactionOptions {
+                threshold_temperature: threshold,
+            }),
+        };
+        Solid::with_options(1, load_material(&path).expect("hmx_epp loads"), options)
+    }
+
+    /// Three cells of HMX at rest at the reference density, at temperatures `temps`,
+    /// moving at 100 m/s (the kinetic energy must not enter the chemistry).
+    fn cells(solid: &Solid, temps: &[f64]) -> Patch {
+        let n = temps.len() as i64;
+        let mut patch = Patch::new(IndexBox::new([0; 3], [n - 1, 0, 0]), [0; 3], solid.layout.ncomp);
+        for (i, &t) in temps.iter().enumerate() {
+            let u = solid.conserved_at_temperature(1900.0, [100.0, 0.0, 0.0], t);
+            for (c, v) in u.into_iter().enumerate() {
+                patch.set(c, [i as i64, 0, 0], v);
+            }
+        }
+        patch
+    }
+
+    fn components(patch: &Patch, i: i64, n: usize) -> Vec<f64> {
+        (0..n).map(|c| patch.get(c, [i, 0, 0])).collect()
+    }
+
+    /// A step keeps density and momentum, conserves `rho E + sum h_j rho Y_j` to
+    /// rounding and the species' sum; the released heat raises the temperature by
+    /// `q / Cv` (constant Cv); a cell below the threshold is left bit for bit.
+    #[test]
+    fn the_split_step_moves_chemical_energy_into_heat_and_skips_cold_cells() {
+        let solid = hmx(400.0);
+        let chemistry = solid.chemistry().unwrap();
+        let l = solid.layout;
+        let mut patch = cells(&solid, &[350.0, 1000.0, 1300.0]);
+        let before: Vec<Vec<f64>> = (0..3).map(|i| components(&patch, i, l.ncomp)).collect();
+        chemistry.split_step(&solid, &mut patch, 5e-8).unwrap();
+        let after: Vec<Vec<f64>> = (0..3).map(|i| components(&patch, i, l.ncomp)).collect();
+        assert_eq!(after[0], before[0], "the cold cell is untouched");
+        let cv = 2359.0;
+        for i in 1..3 {
+            let (a, b) = (&after[i], &before[i]);
+            assert_eq!((a[0], a[1]), (b[0], b[1]), "density and momentum");
+            let total = |u: &[f64]| u[l.energy] + chemistry.chemical_energy(&u[l.species..l.species + 4]);
+            let scale = 1900.0 * chemistry.enthalpies[3].abs();
+            assert!((total(a) - total(b)).abs() < 1e-14 * scale, "cell {i}: energy");
+            let sum: f64 = a[l.species..l.species + 4].iter().sum();
+            assert!((sum - 1900.0).abs() < 1e-12 * 1900.0, "cell {i}: species sum {sum}");
+            assert!(a[l.species] < b[l.species], "cell {i}: HMX decomposes");
+            let t = |u: &[f64]| solid.temperature(&CellState::new(&l, u));
+            let q = (a[l.energy] - b[l.energy]) / 1900.0;
+            assert!(((t(a) - t(b)) - q / cv).abs() < 1e-9 * t(b), "cell {i}: dT = q / Cv");
+        }
+        // From 1300 K HMX has run away within 50 ns (the explosion test: 2000 K after
+        // 22 ns from 1200 K): heat released.
+        assert!(after[2][l.energy] > before[2][l.energy]);
+    }
+
+    /// A solve that cannot finish (a step budget no integration of a runaway meets at
+    /// this tolerance) is a bad cell naming the cell and its temperature.
+    #[test]
+    fn a_failed_solve_names_the_cell_and_the_temperature() {
+        let mut solid = hmx(400.0);
+        let chemistry = solid.reaction.as_mut().unwrap();
+        chemistry.kinetics.rtol = 1e-300;
+        let solid = solid;
+        let mut patch = cells(&solid, &[300.0, 1500.0]);
+        let bad = solid
+            .chemistry()
+            .unwrap()
+            .split_step(&solid, &mut patch, 1e-3)
+            .expect_err("the solve fails");
+        assert_eq!(bad.cell, [1, 0, 0]);
+        assert_eq!(bad.variable, "temperature");
+        assert!((bad.value - 1500.0).abs() < 1e-6, "{}", bad.value);
+    }
+}
