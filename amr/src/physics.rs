@@ -7,7 +7,7 @@
 use crate::component::ComponentInfo;
 use crate::geometry::{IndexBox, IntVect};
 use crate::patch::Patch;
-use ndarray::Array4;
+use ndarray::{Array4, Axis};
 use std::fmt;
 
 /// What a physics module sees of the grid a patch lives on.
@@ -51,6 +51,43 @@ impl FaceFluxes {
             })
             .collect();
         FaceFluxes { axes }
+    }
+}
+
+/// Adds `flux(axis, cell below the face, cell above it)` to the face fluxes of
+/// component `c` of the patch whose valid box starts at `lo`, and subtracts its
+/// divergence from `c`'s `rhs`: a flux-form operator (diffusion, a face source) from
+/// its face values alone.
+pub fn flux_divergence(
+    lo: IntVect,
+    geom: &PatchGeometry,
+    c: usize,
+    fluxes: &mut FaceFluxes,
+    rhs: &mut Array4<f64>,
+    flux: impl Fn(usize, IntVect, IntVect) -> f64,
+) {
+    for d in 0..geom.dim {
+        let faces = &mut fluxes.axes[d];
+        // Face [c, k, j, i] of axis d is the low face of cell lo + (i, j, k).
+        let (_, nz, ny, nx) = faces.dim();
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let above = [lo[0] + i as i64, lo[1] + j as i64, lo[2] + k as i64];
+                    let mut below = above;
+                    below[d] -= 1;
+                    faces[[c, k, j, i]] += flux(d, below, above);
+                }
+            }
+        }
+        // The flux through the cell's high face is one face further along d.
+        let mut next = [0; 3];
+        next[2 - d] = 1;
+        let inv_dx = 1.0 / geom.dx[d];
+        for ((k, j, i), r) in rhs.index_axis_mut(Axis(0), c).indexed_iter_mut() {
+            let high = faces[[c, k + next[0], j + next[1], i + next[2]]];
+            *r -= (high - faces[[c, k, j, i]]) * inv_dx;
+        }
     }
 }
 

@@ -1,4 +1,5 @@
 pub mod elastoplastic;
 pub mod exact_riemann;
 pub mod harness;
+pub mod heat;
 pub mod thermal_explosion;

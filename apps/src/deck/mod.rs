@@ -253,6 +253,10 @@ pub enum PhysicsDeck {
         /// parameters of `hmx.ron`) (default: absent, the material file's model).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         specific_heat: Option<SpecificHeat>,
+        /// Heat conduction `chi lap T` (eq. S1.3) with the material's conductivity,
+        /// mixed by mass fraction when reacting (default: `false`).
+        #[serde(default, skip_serializing_if = "is_false")]
+        conduction: bool,
     },
     /// Several materials with sharp interfaces (`physics::multi`): level sets and the
     /// Riemann ghost-fluid method. `void_pressure` (default 0) is the pressure of void
@@ -281,6 +285,10 @@ pub enum PhaseDeck {
         #[serde(default)]
         p_inf: f64,
     },
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// The chemistry of a reacting solid.

@@ -40,10 +40,12 @@ pub fn of(physics: &PhysicsDeck) -> Box<dyn ModuleDeck + '_> {
             material,
             reaction,
             specific_heat,
+            conduction,
         } => Box::new(solid::SolidDeck {
             material,
             reaction,
             specific_heat,
+            conduction: *conduction,
         }),
         PhysicsDeck::MultiMaterial {
             materials,

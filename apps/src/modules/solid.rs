@@ -67,6 +67,7 @@ pub struct SolidDeck<'a> {
     pub material: &'a MaterialDeck,
     pub reaction: &'a Option<ReactionDeck>,
     pub specific_heat: &'a Option<SpecificHeat>,
+    pub conduction: bool,
 }
 
 impl SolidDeck<'_> {
@@ -98,6 +99,7 @@ impl ModuleDeck for SolidDeck<'_> {
             material: MaterialDeck::Inline(Box::new(material)),
             reaction: self.reaction.clone(),
             specific_heat: self.specific_heat.clone(),
+            conduction: self.conduction,
         }))
     }
 
@@ -175,6 +177,7 @@ impl ModuleDeck for SolidDeck<'_> {
             reaction: self.reaction.as_ref().map(|r| ReactionOptions {
                 threshold_temperature: r.threshold_temperature,
             }),
+            conduction: self.conduction,
         };
         Box::new(Solid::with_options(dim, material, options))
     }

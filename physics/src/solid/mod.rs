@@ -1,8 +1,8 @@
 //! Elastoplastic solid dynamics of one material (Eulerian, hypo-elastic, J2 plasticity).
 //!
 //! The equations are those of the flyer-impact paper's SI 1: mass, momentum and total
-//! energy with the deviatoric stress (eqs. S1.1-S1.3; the reaction heat optionally,
-//! see [`reaction`]; no conduction), the deviatoric stress in conservative form with
+//! energy with the deviatoric stress (eqs. S1.1-S1.3; the reaction heat and heat
+//! conduction optionally, see [`reaction`] and [`conduction`]), the deviatoric stress in conservative form with
 //! the Jaumann terms (eq. S1.4), and the plastic and elastic athermal energies (eqs.
 //! S1.9-S1.10) that, with the EOS's cold energy, give the temperature of eq. S1.5. In
 //! conservative form
@@ -48,6 +48,7 @@
 //! energy only; the chemical energy is `sum_j h_j rho Y_j` with Tarver's species
 //! enthalpies, and their sum is what the split conserves.
 
+pub mod conduction;
 pub mod fields;
 pub mod hllc;
 pub mod layout;
@@ -86,6 +87,8 @@ pub struct Solid {
     reference_stiffness: f64,
     /// The chemistry, when the module reacts.
     reaction: Option<reaction::Chemistry>,
+    /// Whether heat conducts ([`conduction`]).
+    conduction: bool,
 }
 
 /// What a solid module includes beyond its material's mechanics.
@@ -94,6 +97,8 @@ pub struct SolidOptions {
     /// Tarver's chemistry (the material must have `reaction` kinetics); `None`: inert,
     /// no species in the state.
     pub reaction: Option<ReactionOptions>,
+    /// Heat conduction `chi lap T` with the material's conductivity ([`conduction`]).
+    pub conduction: bool,
 }
 
 impl Solid {
@@ -165,6 +170,7 @@ impl Solid {
             thermal_strength,
             reference_stiffness,
             reaction,
+            conduction: options.conduction,
         }
     }
 
@@ -313,6 +319,29 @@ impl PhysicsModule for Solid {
 
     fn max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64 {
         fields::max_dt(self, state, geom)
+    }
+
+    fn diffusion_rhs(
+        &self,
+        state: &Patch,
+        geom: &PatchGeometry,
+        _t: f64,
+        rhs: &mut Array4<f64>,
+        fluxes: &mut FaceFluxes,
+    ) {
+        if self.conduction {
+            conduction::rhs(self, state, geom, rhs, fluxes);
+        } else {
+            rhs.fill(0.0);
+        }
+    }
+
+    fn diffusion_max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64 {
+        if self.conduction {
+            conduction::max_dt(self, state, geom)
+        } else {
+            f64::INFINITY
+        }
     }
 
     fn check_state(&self, state: &Patch) -> Result<(), BadCell> {

@@ -158,6 +158,7 @@ mod tests {
             reaction: Some(ReactionOptions {
                 threshold_temperature: threshold,
             }),
+            ..SolidOptions::default()
         };
         Solid::with_options(1, load_material(&path).expect("hmx_epp loads"), options)
     }
