@@ -59,8 +59,9 @@ impl<'de> Deserialize<'de> for MaterialDeck {
     }
 }
 
-/// The deck's `Solid` section: its material, the chemistry switch and the specific
-/// heat that replaces the material's (see [`PhysicsDeck::Solid`]). Strength (EPP or
+/// The deck's `Solid` section: its material, the chemistry switch, the specific heat
+/// that replaces the material's and the conduction switch (see
+/// [`PhysicsDeck::Solid`]). Strength (EPP or
 /// M-JC) is the material file's choice: `hmx_epp` (EPP, constant Cv) or `hmx` (M-JC,
 /// Debye Cv).
 pub struct SolidDeck<'a> {

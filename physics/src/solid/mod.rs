@@ -2,10 +2,10 @@
 //!
 //! The equations are those of the flyer-impact paper's SI 1: mass, momentum and total
 //! energy with the deviatoric stress (eqs. S1.1-S1.3; the reaction heat and heat
-//! conduction optionally, see [`reaction`] and [`conduction`]), the deviatoric stress in conservative form with
-//! the Jaumann terms (eq. S1.4), and the plastic and elastic athermal energies (eqs.
-//! S1.9-S1.10) that, with the EOS's cold energy, give the temperature of eq. S1.5. In
-//! conservative form
+//! conduction optionally, see [`reaction`] and [`conduction`]), the deviatoric stress
+//! in conservative form with the Jaumann terms (eq. S1.4), and the plastic and elastic
+//! athermal energies (eqs. S1.9-S1.10) that, with the EOS's cold energy, give the
+//! temperature of eq. S1.5. In conservative form
 //!
 //! ```text
 //! d(rho)/dt     + div(rho u)                      = 0
