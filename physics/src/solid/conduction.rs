@@ -64,3 +64,60 @@ pub fn max_dt(solid: &Solid, state: &Patch, geom: &PatchGeometry) -> f64 {
     let stiffness: f64 = (0..solid.dim()).map(|d| 1.0 / (geom.dx[d] * geom.dx[d])).sum();
     1.0 / (2.0 * diffusivity * stiffness)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::materials::load_material;
+    use crate::solid::{ReactionOptions, SolidOptions};
+    use amr::IndexBox;
+
+    /// Two cells of reacting HMX, half HMX and half fragments, at 293 and 433 K (Table
+    /// S2's first two temperatures): the face flux is `-chi_f (T_R - T_L) / dx` with
+    /// `chi_f` the mean of the mass-fraction mixtures of Table S2 (cal/(cm s K), 1
+    /// cal/(cm s K) = 418.4 W/(m K)), and the cells' energies change by its divergence.
+    #[test]
+    fn the_face_flux_uses_the_mixed_conductivities_of_table_s2() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../inputs/materials/hmx_epp.ron");
+        let options = SolidOptions {
+            reaction: Some(ReactionOptions::default()),
+            conduction: true,
+        };
+        let solid = Solid::with_options(1, load_material(&path).unwrap(), options);
+        let l = solid.layout;
+        // Valid cells 0 and 1, one ghost each side repeating the end cells.
+        let mut patch = Patch::new(IndexBox::new([0; 3], [1, 0, 0]), [1, 0, 0], l.ncomp);
+        for (i, t) in [(-1, 293.0), (0, 293.0), (1, 433.0), (2, 433.0)] {
+            let mut u = solid.conserved_at_temperature(1900.0, [0.0; 3], t);
+            u[l.species] = 950.0;
+            u[l.species + 1] = 950.0;
+            for (c, v) in u.into_iter().enumerate() {
+                patch.set(c, [i, 0, 0], v);
+            }
+        }
+        let dx = 1e-4;
+        let geom = PatchGeometry {
+            dim: 1,
+            dx: [dx, 1.0, 1.0],
+            prob_lo: [0.0; 3],
+        };
+        let mut out = Array4::zeros((l.ncomp, 1, 1, 2));
+        let mut fluxes = FaceFluxes::new(&patch.valid, 1, l.ncomp);
+        rhs(&solid, &patch, &geom, &mut out, &mut fluxes);
+        let cold = 0.5 * (1.23e-3 + 6.5e-4) * 418.4;
+        let hot = 0.5 * (9.7e-4 + 5.0e-4) * 418.4;
+        let want = -0.5 * (cold + hot) * (433.0 - 293.0) / dx;
+        let face = fluxes.axes[0][[l.energy, 0, 0, 1]];
+        assert!((face - want).abs() < 1e-9 * want.abs(), "{face} vs {want}");
+        // No flux through the outer faces (equal temperatures), none in other slots.
+        assert_eq!(fluxes.axes[0][[l.energy, 0, 0, 0]], 0.0);
+        assert_eq!(fluxes.axes[0][[0, 0, 0, 1]], 0.0);
+        // The cold cell gains what the hot one loses.
+        assert!((out[[l.energy, 0, 0, 0]] + want / dx).abs() < 1e-9 * (want / dx).abs());
+        assert!((out[[l.energy, 0, 0, 1]] - want / dx).abs() < 1e-9 * (want / dx).abs());
+        // The limit with the largest diffusivity, the cold cell's.
+        let limit = max_dt(&solid, &patch, &geom);
+        let want_dt = dx * dx / (2.0 * cold / (1900.0 * 2359.0));
+        assert!((limit - want_dt).abs() < 1e-12 * want_dt, "{limit} vs {want_dt}");
+    }
+}
