@@ -15,7 +15,7 @@
 //!
 //! Measured (t = 50 us, L1 of T): 32 cells 0.252 K, 64 3.67e-2, 128 9.04e-3, 256
 //! 2.25e-3 K (orders 2.78, 2.02, 2.00); two levels (64 + ratio 2) 9.2e-2 K, energy
-//! drift 2e-15.
+//! drift 9e-16.
 
 use verification::harness::{composite_field_1d, plot_field, run_text, worst};
 use verification::heat::PeriodicSlab;

@@ -181,7 +181,7 @@ fn complete_reaction_reaches_the_temperature_of_the_heat_of_reaction() {
 
 /// The same to 100 us: Y_C below 1e-5 (second-order tail of 2C -> D).
 #[test]
-#[ignore = "50000 steps; run with --ignored"]
+#[ignore = "46522 steps (about 1 s in release); run with --ignored"]
 fn complete_reaction_long() {
     let m = explode(1000.0, Some(1e-4), "te_long");
     check(&m);
