@@ -85,7 +85,8 @@ fn measure(tube: &Tube, name: &str, overrides: &[&str]) -> Measured {
     let u = composite_field_1d(&out, "x_velocity");
     let p = composite_field_1d(&out, "pressure");
     let material = composite_field_1d(&out, "material");
-    let dx = rho[0].1 - rho[0].0;
+    // The finest cells (the interface and the shocks are on the finest level).
+    let dx = rho.iter().map(|c| c.1 - c.0).fold(f64::INFINITY, f64::min);
     let at = |speed: f64| tube.x0 + speed * tube.t;
     let edges = exact.wave_edges();
     let (left_tail, contact, right_tail) = (at(edges[1]), at(edges[2]), at(edges[3]));
@@ -133,18 +134,17 @@ fn measure(tube: &Tube, name: &str, overrides: &[&str]) -> Measured {
             front_cells = front_cells.max((x - at(speed)).abs() / dx);
         }
     }
-    let n = rho.len();
-    let want: Vec<f64> = exact
-        .cell_averages(tube.x0, tube.t, 0.0, 1.0, n)
+    // L1 over the composite cells (uniform or refined), each against the exact
+    // average over itself.
+    let l1_density: f64 = rho
         .iter()
-        .map(|w| w.rho)
-        .collect();
-    let got: Vec<f64> = rho.iter().map(|c| c.2).collect();
+        .map(|c| (c.2 - exact.cell_averages(tube.x0, tube.t, c.0, c.1, 1)[0].rho).abs() * (c.1 - c.0))
+        .sum();
     let m = Measured {
         plateau,
         interface_cells: (interface - contact).abs() / dx,
         front_cells,
-        l1_density: l1(&got, &want, dx),
+        l1_density,
         totals: {
             let last = out
                 .summary
@@ -506,4 +506,113 @@ fn shock_on_a_sphere_in_3d_runs() {
         (helium - exact).abs() < 0.1 * exact,
         "{helium} helium cells, {exact} expected"
     );
+}
+
+/// The gas-gas tube on three subcycled levels, the interface and the shocks on the
+/// finest: the plateaus, fronts and interface of the uniform run at the finest
+/// resolution (400 cells), at a fifth of its cell-updates.
+#[test]
+fn gas_gas_tube_on_three_levels_matches_the_uniform_finest_run() {
+    let tube = |deck| Tube {
+        deck,
+        left: gas(1.0, 0.0, 1e5, 1.4, 0.0),
+        right: gas(0.125, 0.0, 1e4, 1.2, 0.0),
+        x0: 0.5,
+        t: 7e-4,
+    };
+    let refined = check(
+        tube("verification/interface_gas_gas_amr.ron"),
+        1e-2,
+        1.5e-2,
+        "interface-gas-gas-amr",
+    );
+    let uniform = check_with(
+        tube("verification/interface_gas_gas.ron"),
+        1e-2,
+        1.5e-2,
+        "interface-gas-gas-400",
+        &["geometry.cells.0=400"],
+    );
+    let updates = |name: &str, o: &[&str]| {
+        run(
+            name,
+            &format!("updates-{}", o.len()),
+            &o.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+        )
+        .summary
+        .cell_updates
+        .total
+    };
+    let (a, b) = (
+        updates("verification/interface_gas_gas_amr.ron", &[]),
+        updates("verification/interface_gas_gas.ron", &["geometry.cells.0=400"]),
+    );
+    eprintln!("three levels: {refined:?}, {a} cell-updates; uniform 400: {uniform:?}, {b}");
+    assert!(
+        refined.l1_density < 1.5 * uniform.l1_density,
+        "L1 {} vs {}",
+        refined.l1_density,
+        uniform.l1_density
+    );
+    assert!((a as f64) < 0.3 * b as f64, "{a} cell-updates against {b}");
+}
+
+/// The gas-gas tube deck along `axis` of a `dim`-dimensional box four cells wide and
+/// periodic across.
+fn tube_along(axis: usize, dim: usize) -> String {
+    let (mut cells, mut lo, mut hi, mut velocity) = (vec![4; dim], vec![0.0; dim], vec![0.25; dim], vec!["0.0"; dim]);
+    cells[axis] = 200;
+    lo[axis] = 0.0;
+    hi[axis] = 1.0;
+    velocity[axis] = "0.0";
+    let names = ["x", "y", "z"];
+    let boundaries: Vec<String> = (0..dim)
+        .map(|d| {
+            let bc = if d == axis { "Outflow" } else { "Periodic" };
+            format!("{}: (lo: {bc}, hi: {bc})", names[d])
+        })
+        .collect();
+    let v = velocity.join(", ");
+    format!(
+        r#"(
+    geometry: (cells: {cells:?}, prob_lo: {lo:?}, prob_hi: {hi:?}),
+    boundaries: ({}),
+    amr: (max_grid_size: 32, blocking_factor: 4),
+    time: (final_time: 7e-4, cfl: 0.5, fixed_dt: 3.5e-6),
+    physics: MultiMaterial(materials: [(name: "left", model: Gas(gamma: 1.4)), (name: "right", model: Gas(gamma: 1.2))]),
+    initial: Regions(
+        background: (material: "left", density: 1.0, velocity: [{v}], pressure: 1e5),
+        regions: [(shape: HalfSpace(axis: {axis}, above: 0.5), state: (material: "right", density: 0.125, velocity: [{v}], pressure: 1e4))],
+    ),
+    output: (plot_initial: false),
+)"#,
+        boundaries.join(", ")
+    )
+}
+
+/// The tube along y in 2-D and along z in 3-D gives the 1-D run's density on every
+/// line along the axis: normals, ghost values and level sets treat the axes alike. Not
+/// bit for bit: the pseudo-time step of reinitialisation counts every axis's cell size,
+/// which moves the level sets' values off the interface by round-off and the density by
+/// 1e-9; with the 1-D run's pseudo-step the three runs were measured bit-identical.
+#[test]
+fn the_tube_along_y_and_z_equals_the_one_along_x() {
+    // One fixed step for all (the stable step of a 2-D box counts its transverse axis).
+    let one = run(
+        "verification/interface_gas_gas.ron",
+        "tube-axis-x",
+        &["time.fixed_dt=3.5e-6".into()],
+    );
+    let reference = plot_field(&one, 0, "density");
+    for (axis, dim) in [(1, 2), (2, 3)] {
+        let out = verification::harness::run_text(&format!("tube-axis-{axis}"), &tube_along(axis, dim));
+        let rho = plot_field(&out, 0, "density");
+        let domain = out.levels[0].geom.domain;
+        let mut worst: f64 = 0.0;
+        for q in domain.cells() {
+            worst = worst.max((rho[domain.offset(q)] - reference[q[axis] as usize]).abs());
+        }
+        eprintln!("tube along axis {axis} in {dim}-D: largest density difference from 1-D {worst:.2e}");
+        assert!(worst < 1e-8, "axis {axis}: {worst:e}");
+    }
 }
