@@ -358,6 +358,13 @@ fn validate_initial(deck: &Deck, dim: usize) -> Result<(), Refusal> {
 }
 
 fn validate_state(deck: &Deck, dim: usize, s: &StateDeck, field: &str) -> Result<(), Refusal> {
+    if s.material == modules::VOID {
+        // Void holds no state: its density, velocity and pressure are not read.
+        if !modules::of(&deck.physics).has_void() {
+            return refuse(format!("{field}.material"), "`void` needs the MultiMaterial module");
+        }
+        return Ok(());
+    }
     if !(s.density > 0.0 && s.density.is_finite()) {
         return refuse(
             format!("{field}.density"),

@@ -616,3 +616,39 @@ fn the_tube_along_y_and_z_equals_the_one_along_x() {
         assert!(worst < 1e-8, "axis {axis}: {worst:e}");
     }
 }
+
+/// Water released into void through its free surface: the ghost-fluid surface holds
+/// the void's pressure (0), and the water behind it reaches the exact state of the
+/// rarefaction to p = 0 (Toro's fan with p shifted by p_inf): u* = 492.21 m/s,
+/// rho* = 800.20; the surface moves at u*; no water is lost.
+#[test]
+fn water_released_into_void() {
+    let out = run("verification/interface_water_void.ron", "water-void", &[]);
+    let (gamma, p_inf, rho0, p0, t) = (4.4f64, 6e8, 1000.0, 1e9, 100e-6);
+    let big_p0 = p0 + p_inf;
+    let c0 = (gamma * big_p0 / rho0).sqrt();
+    let ratio: f64 = p_inf / big_p0;
+    let u_star = 2.0 * c0 / (gamma - 1.0) * (1.0 - ratio.powf((gamma - 1.0) / (2.0 * gamma)));
+    let rho_star = rho0 * ratio.powf(1.0 / gamma);
+    let c_star = (gamma * p_inf / rho_star).sqrt();
+    let (tail, surface) = (0.5 + (u_star - c_star) * t, 0.5 + u_star * t);
+    let rho = composite_field_1d(&out, "density");
+    let u = composite_field_1d(&out, "x_velocity");
+    let p = composite_field_1d(&out, "pressure");
+    let material = composite_field_1d(&out, "material");
+    let dx = 1.0 / 200.0;
+    let (a, b) = (tail + 4.0 * dx, surface - 4.0 * dx);
+    let u_error = (mean_over(&u, a, b, 3) - u_star).abs() / u_star;
+    let rho_error = (mean_over(&rho, a, b, 3) - rho_star).abs() / rho_star;
+    let p_error = mean_over(&p, a, b, 3).abs() / p0;
+    let position = crossing(&material, -0.5, 0.0, 1.0).expect("the surface is in the domain");
+    let surface_cells = (position - surface).abs() / dx;
+    let drift = out.summary.totals.as_ref().expect("totals").relative_drift[0];
+    eprintln!(
+        "water into void: u* {u_error:.2e}, rho* {rho_error:.2e}, |p| / p0 {p_error:.2e}, surface {surface_cells:.2} cells off, mass drift {drift:.2e}"
+    );
+    assert!(u_error < 1e-2 && rho_error < 5e-3, "u* {u_error:e}, rho* {rho_error:e}");
+    assert!(p_error < 1e-3, "the released water's pressure is {p_error:e} p0");
+    assert!(surface_cells < 1.0, "the surface is {surface_cells} cells off");
+    assert!(drift < 1e-2, "the water's mass drifted by {drift:e}");
+}

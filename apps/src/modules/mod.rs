@@ -32,6 +32,9 @@ mod solid;
 
 pub use solid::MaterialDeck;
 
+/// The material name of void in states (a region of nothing), for modules that have it.
+pub const VOID: &str = "void";
+
 /// The module the deck's `physics` section names: the one place that lists the modules.
 pub fn of(physics: &PhysicsDeck) -> Box<dyn ModuleDeck + '_> {
     match physics {
@@ -78,6 +81,11 @@ pub trait ModuleDeck {
     /// up for a gas, the isentropic vortex, needs their gamma); `None` for other modules.
     fn gases(&self) -> Option<&BTreeMap<String, StiffenedGas>> {
         None
+    }
+
+    /// Whether states may name [`VOID`], the absence of any material (default: no).
+    fn has_void(&self) -> bool {
+        false
     }
 
     /// Whether the module has `Inflow` faces (default: yes).

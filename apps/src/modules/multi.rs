@@ -15,7 +15,7 @@
 //! Comparisons are written `!(x > 0.0)` on purpose: they also refuse NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::{primitive, Converter, Module, ModuleDeck};
+use super::{primitive, Converter, Module, ModuleDeck, VOID};
 use crate::deck::{PhaseDeck, StateDeck, TimedState};
 use crate::problems::InitialState;
 use crate::shapes::Shape;
@@ -101,6 +101,11 @@ impl ModuleDeck for MultiDeck<'_> {
         Ok(())
     }
 
+    /// A region or background of `void`: no material, every level set positive there.
+    fn has_void(&self) -> bool {
+        true
+    }
+
     /// Not yet: an inflow face would need the level sets continued into its ghost
     /// cells, not set.
     fn has_inflow(&self) -> bool {
@@ -173,16 +178,30 @@ impl Module for MultiModule {
     }
 
     fn paint_regions(&self, background: &StateDeck, regions: &[(Shape, StateDeck)]) -> Option<InitialState> {
-        let regions: Vec<(Shape, usize, Primitive)> = regions
+        // Each region's material, or `None` for void, and its primitive state.
+        let placed = |s: &StateDeck| (s.material != VOID).then(|| (self.index(&s.material), primitive(self, s)));
+        let regions: Vec<(Shape, Option<(usize, Primitive)>)> = regions
             .iter()
-            .map(|(shape, state)| (shape.clone(), self.index(&state.material), primitive(self, state)))
+            .map(|(shape, state)| (shape.clone(), placed(state)))
             .collect();
-        let background = (self.index(&background.material), primitive(self, background));
+        let background = placed(background);
         // Where a material is not painted, it holds the state of its last region (the
         // background's if it has none): a physical state for its ghost values to start
-        // from.
+        // from. A material no state names takes the first state given.
+        let any = background
+            .or_else(|| regions.iter().find_map(|r| r.1))
+            .map(|(_, w)| w)
+            .expect("validated: some state names a material");
         let elsewhere: Vec<Primitive> = (0..self.names.len())
-            .map(|m| regions.iter().rev().find(|r| r.1 == m).map_or(background.1, |r| r.2))
+            .map(|m| {
+                let of_m = |r: &Option<(usize, Primitive)>| r.filter(|(k, _)| *k == m).map(|(_, w)| w);
+                regions
+                    .iter()
+                    .rev()
+                    .find_map(|r| of_m(&r.1))
+                    .or_else(|| of_m(&background))
+                    .unwrap_or(any)
+            })
             .collect();
         let painter = Painter {
             phases: self.multi.phases().to_vec(),
@@ -198,8 +217,9 @@ impl Module for MultiModule {
 /// material's signed distance.
 struct Painter {
     phases: Vec<Arc<dyn Phase>>,
-    regions: Vec<(Shape, usize, Primitive)>,
-    background: (usize, Primitive),
+    regions: Vec<(Shape, Option<(usize, Primitive)>)>,
+    /// The background's material and state (`None`: void).
+    background: Option<(usize, Primitive)>,
     elsewhere: Vec<Primitive>,
 }
 
@@ -213,15 +233,22 @@ impl Painter {
         // near the surfaces; the reinitialisation at the start makes them distances.
         let mut distance = vec![FAR; nm];
         for (r, region) in self.regions.iter().enumerate() {
-            let part = d[r..].iter().skip(1).fold(d[r], |acc, later| acc.max(-later));
-            distance[region.1] = distance[region.1].min(part);
+            if let Some((m, _)) = region.1 {
+                let part = d[r..].iter().skip(1).fold(d[r], |acc, later| acc.max(-later));
+                distance[m] = distance[m].min(part);
+            }
         }
-        let uncovered = -d.iter().copied().fold(FAR, f64::min);
-        distance[self.background.0] = distance[self.background.0].min(uncovered);
+        if let Some((m, _)) = self.background {
+            let uncovered = -d.iter().copied().fold(FAR, f64::min);
+            distance[m] = distance[m].min(uncovered);
+        }
         let mut w = self.elsewhere.clone();
-        match d.iter().rposition(|&v| v < 0.0) {
-            Some(r) => w[self.regions[r].1] = self.regions[r].2,
-            None => w[self.background.0] = self.background.1,
+        let painting = match d.iter().rposition(|&v| v < 0.0) {
+            Some(r) => self.regions[r].1,
+            None => self.background,
+        };
+        if let Some((m, state)) = painting {
+            w[m] = state;
         }
         assemble(&self.phases, &w, &distance)
     }
