@@ -74,3 +74,31 @@ fn species_and_total_energy_are_conserved_on_two_levels() {
         assert!(w < 1e-12, "{what} drifts by {w:e}");
     }
 }
+
+/// Refinement where the temperature or the rate of heat release passes a threshold
+/// (issue #15: the deck's `Above` / `Below` criteria on the plot fields
+/// `temperature` and `reaction_rate`): the hot, reacting slab is refined, the
+/// background is not. The slab's first step is endothermic, so its rate is negative:
+/// about -3e16 W/m^3 at 850 K, -2e12 at 650 K.
+#[test]
+fn refinement_follows_temperature_and_reaction_rate() {
+    let deck = DECK
+        .replace(
+            r#"criteria: [(name: "hot", criterion: Gradient(field: "temperature", threshold: 20.0))]"#,
+            r#"criteria: [(name: "hot", criterion: Above(field: "temperature", value: 800.0)),
+                      (name: "reacting", criterion: Below(field: "reaction_rate", value: -1e14))]"#,
+        )
+        .replace("final_time: 0.6e-6", "final_time: 0.6e-6, max_steps: 1");
+    let ran = run_text("reacting_slab_criteria", &deck);
+    assert_eq!(ran.levels.len(), 2, "the slab is refined");
+    // The slab spans coarse cells 16 to 23 (of 6.25e-5 m); each criterion tags those.
+    for name in ["hot", "reacting"] {
+        let tagged = ran.summary.tagged_cells[name][0];
+        assert!((8..=10).contains(&tagged), "{name} tagged {tagged} coarse cells");
+    }
+    let fine: Vec<amr::IndexBox> = ran.levels[1].patches.iter().map(|p| p.valid).collect();
+    // Fine cells are 3.125e-5 m: the slab is fine cells 32 to 47, the far background
+    // (from 2.5e-3 m) 80 and beyond.
+    assert!(fine.iter().any(|b| b.contains([40, 0, 0])), "{fine:?}");
+    assert!(!fine.iter().any(|b| b.hi[0] >= 80), "{fine:?}");
+}
