@@ -652,3 +652,37 @@ fn water_released_into_void() {
     assert!(surface_cells < 1.0, "the surface is {surface_cells} cells off");
     assert!(drift < 1e-2, "the water's mass drifted by {drift:e}");
 }
+
+/// Three materials and void in 2-D: the benchmark deck (an air shock, a water column
+/// with a helium bubble inside) with the right quarter of the box void, so the water
+/// faces air, helium and void. It runs its steps with every material present and its
+/// mass within 1 % (the shocked air enters through the left face: its drift is not
+/// bounded), on a coarser grid than the benchmark's.
+#[test]
+fn three_materials_and_void_in_2d() {
+    let text = std::fs::read_to_string(verification::harness::input("bench/three_materials_2d.ron"))
+        .unwrap()
+        .replace("cells: [128, 128]", "cells: [64, 64]")
+        .replace("max_steps: 40", "max_steps: 30")
+        .replace(
+            "            (shape: Sphere(center: [0.55, 0.5], radius: 0.12),",
+            "            (shape: Box(lo: [0.8, -1.0], hi: [2.0, 2.0]),\n             state: (material: \"void\", density: 0.0, velocity: [0.0, 0.0], pressure: 0.0)),\n            (shape: Sphere(center: [0.55, 0.5], radius: 0.12),",
+        )
+        .replace("Sphere(center: [0.55, 0.5], radius: 0.3)", "Box(lo: [0.3, 0.2], hi: [0.9, 0.8])");
+    let out = verification::harness::run_text("three-materials-void", &text);
+    assert_eq!(out.summary.steps, 30);
+    let material = plot_field(&out, 0, "material");
+    for m in [-1.0, 0.0, 1.0, 2.0] {
+        assert!(material.contains(&m), "material {m} is missing");
+    }
+    let totals = out.summary.totals.as_ref().expect("totals");
+    eprintln!(
+        "three materials and void: drift {:?} ({:?})",
+        totals.relative_drift, totals.names
+    );
+    assert!(
+        totals.relative_drift[1] < 1e-2 && totals.relative_drift[2] < 1e-2,
+        "{:?}",
+        totals.relative_drift
+    );
+}
