@@ -386,3 +386,15 @@ fn sharp_interfaces_in_3d_are_the_same_bytes_on_one_and_two_ranks() {
     );
     assert_eq!(levels, 2);
 }
+
+/// Tarver's chemistry and heat conduction (RKL2 stages, refluxed) on two levels.
+#[test]
+fn a_reacting_conducting_run_is_the_same_bytes_on_one_to_three_ranks() {
+    let levels = same_bytes_on(
+        "../inputs/verification/reacting_slab_amr.ron",
+        "mpi-reacting",
+        12,
+        &[1, 2, 3],
+    );
+    assert_eq!(levels, 2);
+}

@@ -102,3 +102,38 @@ fn refinement_follows_temperature_and_reaction_rate() {
     assert!(fine.iter().any(|b| b.contains([40, 0, 0])), "{fine:?}");
     assert!(!fine.iter().any(|b| b.hi[0] >= 80), "{fine:?}");
 }
+
+/// Chemistry and conduction under AMR continue from a checkpoint to the same bytes as
+/// the run straight through (the MPI counterpart is in apps/tests/mpi.rs).
+#[test]
+fn a_reacting_conducting_restart_gives_the_same_bytes() {
+    let deck = "verification/reacting_slab_amr.ron";
+    let steps: Vec<String> = [
+        "time.max_steps=12",
+        "output.plot_every_steps=6",
+        "output.checkpoint_every_steps=6",
+    ]
+    .map(String::from)
+    .to_vec();
+    let full = verification::harness::run(deck, "reacting-restart-full", &steps);
+    assert_eq!(full.levels.len(), 2, "the slab is refined");
+    let continued = verification::harness::run_from(
+        deck,
+        "reacting-restart-cont",
+        &steps,
+        Some(&full.dir.join("chk00006.h5")),
+    );
+    assert_eq!(continued.summary.steps, 12);
+    for (a, b) in verification::harness::plotfile_data_files(&full.dir.join("plt00012"))
+        .iter()
+        .zip(verification::harness::plotfile_data_files(
+            &continued.dir.join("plt00012"),
+        ))
+    {
+        assert!(
+            std::fs::read(a).unwrap() == std::fs::read(&b).unwrap(),
+            "{} differs after a restart",
+            b.display()
+        );
+    }
+}
