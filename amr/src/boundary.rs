@@ -20,7 +20,16 @@ pub enum BoundaryCondition {
     Periodic,
     /// Inflow with a state the problem prescribes, possibly changing in time.
     Prescribed(PrescribedState),
+    /// A wall moving along the face normal (a piston): ghost cells mirror the interior
+    /// as at a `Reflecting` wall, then the problem's closure, given the time and the
+    /// axis, changes each mirrored state in place so that the face moves at the wall's
+    /// velocity. Once the closure returns `false` the wall has gone, and the ghost cells
+    /// copy the nearest interior cell (`Outflow`).
+    Moving(MovingWall),
 }
+
+/// See [`BoundaryCondition::Moving`]: `(time, axis, mirrored ghost state) -> wall still there`.
+pub type MovingWall = Arc<dyn Fn(f64, usize, &mut [f64]) -> bool + Send + Sync>;
 
 impl fmt::Debug for BoundaryCondition {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -29,6 +38,7 @@ impl fmt::Debug for BoundaryCondition {
             BoundaryCondition::Reflecting => "Reflecting",
             BoundaryCondition::Periodic => "Periodic",
             BoundaryCondition::Prescribed(_) => "Prescribed",
+            BoundaryCondition::Moving(_) => "Moving",
         })
     }
 }
@@ -127,6 +137,24 @@ fn fill_slab(
                 for (c, info) in comps.iter().enumerate() {
                     let v = patch.get(c, q) * info.reflect_parity[d];
                     patch.set(c, p, v);
+                }
+            }
+        }
+        BoundaryCondition::Moving(wall) => {
+            let mut state = vec![0.0; patch.ncomp()];
+            for p in outside.cells() {
+                let q = image(p, true);
+                for (c, info) in comps.iter().enumerate() {
+                    state[c] = patch.get(c, q) * info.reflect_parity[d];
+                }
+                if !wall(time, d, &mut state) {
+                    let q = image(p, false);
+                    for (c, v) in state.iter_mut().enumerate() {
+                        *v = patch.get(c, q);
+                    }
+                }
+                for (c, v) in state.iter().enumerate() {
+                    patch.set(c, p, *v);
                 }
             }
         }

@@ -45,8 +45,8 @@ pub fn setup(deck: &Deck) -> Setup {
     let mut boundaries = Boundaries::periodic();
     for d in 0..dim {
         let axis = deck.axis_boundaries(d).expect("validated: every axis has boundaries");
-        boundaries.lo[d] = boundary(physics.as_ref(), &axis.lo);
-        boundaries.hi[d] = boundary(physics.as_ref(), &axis.hi);
+        boundaries.lo[d] = boundary(physics.as_ref(), &axis.lo, 1.0);
+        boundaries.hi[d] = boundary(physics.as_ref(), &axis.hi, -1.0);
     }
     let initial = initial_state(deck, physics.as_ref(), &geometry);
     Setup {
@@ -61,12 +61,28 @@ fn conserved(physics: &dyn Module, s: &StateDeck) -> Vec<f64> {
     physics.converter(&s.material)(&primitive(physics, s))
 }
 
-fn boundary(physics: &dyn Module, bc: &BoundaryDeck) -> BoundaryCondition {
+/// The condition of a face; `into` is the direction into the domain along the axis
+/// (+1 on a low face, -1 on a high one).
+fn boundary(physics: &dyn Module, bc: &BoundaryDeck, into: f64) -> BoundaryCondition {
     match bc {
         BoundaryDeck::Outflow => BoundaryCondition::Outflow,
         BoundaryDeck::Reflecting => BoundaryCondition::Reflecting,
         BoundaryDeck::Periodic => BoundaryCondition::Periodic,
         BoundaryDeck::Inflow(points) => physics.inflow(points),
+        &BoundaryDeck::Pulse {
+            velocity,
+            duration,
+            hold,
+        } => {
+            let wall = move |t: f64| match t {
+                t if t < duration => Some(into * velocity),
+                t if t < duration + hold => Some(0.0),
+                _ => None,
+            };
+            physics
+                .moving_wall(Arc::new(wall))
+                .expect("validated: the module has moving walls")
+        }
     }
 }
 

@@ -198,6 +198,26 @@ fn validate_boundaries(deck: &Deck, dim: usize) -> Result<(), Refusal> {
                     );
                 }
                 for (side, bc) in [("lo", &b.lo), ("hi", &b.hi)] {
+                    if let &BoundaryDeck::Pulse {
+                        velocity,
+                        duration,
+                        hold,
+                    } = bc
+                    {
+                        let field = format!("boundaries.{axis}.{side}");
+                        if !velocity.is_finite() {
+                            return refuse(format!("{field}.velocity"), "must be a finite number");
+                        }
+                        if !(duration > 0.0 && duration.is_finite()) {
+                            return refuse(format!("{field}.duration"), "must be positive");
+                        }
+                        if !(hold >= 0.0 && hold.is_finite()) {
+                            return refuse(format!("{field}.hold"), "must be zero or positive");
+                        }
+                        if !modules::of(&deck.physics).has_moving_walls() {
+                            return refuse(field, "Pulse is not available with this physics module");
+                        }
+                    }
                     if let BoundaryDeck::Inflow(points) = bc {
                         let field = format!("boundaries.{axis}.{side}");
                         if points.is_empty() {

@@ -82,6 +82,15 @@ pub enum BoundaryDeck {
     /// A prescribed inflow state, piecewise linear in time between the listed points
     /// (primitive variables are interpolated) and constant outside them.
     Inflow(Vec<TimedState>),
+    /// The shock-pulse boundary of the paper's sec. 3.1: a wall that pushes into the
+    /// domain at the particle velocity `velocity` (m/s, positive into the domain) for
+    /// `duration`, then stands still for `hold` (default 0), then lets go (zero gradient).
+    Pulse {
+        velocity: f64,
+        duration: f64,
+        #[serde(default)]
+        hold: f64,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

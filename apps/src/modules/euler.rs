@@ -91,6 +91,10 @@ impl Module for EulerModule {
         Arc::new(move |w| e.conserved(w, &gas))
     }
 
+    fn moving_wall(&self, wall: super::WallVelocity) -> Option<BoundaryCondition> {
+        Some(super::piston(self.euler.dim(), wall))
+    }
+
     fn inflow(&self, points: &[TimedState]) -> BoundaryCondition {
         let points: Vec<GasInflowPoint> = points
             .iter()

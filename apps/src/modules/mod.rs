@@ -88,6 +88,12 @@ pub trait ModuleDeck {
         false
     }
 
+    /// Whether the module has `Pulse` faces, moving walls (default: yes; the module's
+    /// [`Module::moving_wall`] gives them).
+    fn has_moving_walls(&self) -> bool {
+        true
+    }
+
     /// Whether the module has `Inflow` faces (default: yes).
     fn has_inflow(&self) -> bool {
         true
@@ -112,6 +118,14 @@ pub trait Module: Any + Send + Sync {
     /// interpolated in time as the module's variables require.
     fn inflow(&self, points: &[TimedState]) -> BoundaryCondition;
 
+    /// The condition of a `Pulse` face: a wall whose velocity along the axis at time t
+    /// is `wall(t)` until it returns `None` (then zero gradient); `None` for a module
+    /// without moving walls, whose validation refuses the face.
+    fn moving_wall(&self, wall: WallVelocity) -> Option<BoundaryCondition> {
+        let _ = wall;
+        None
+    }
+
     /// The initial state of a `Regions` initial condition, for a module that places
     /// its materials its own way (level sets); `None`, the default, paints each point
     /// with the converted state of the topmost region holding it.
@@ -127,6 +141,28 @@ pub trait Module: Any + Send + Sync {
         let _ = (material, rho, temperature);
         None
     }
+}
+
+/// A wall's velocity along its axis at a time; `None` once it has gone.
+pub type WallVelocity = Arc<dyn Fn(f64) -> Option<f64> + Send + Sync>;
+
+/// The moving wall of a module whose state holds density (component 0), the momenta
+/// (1..=dim) and the total energy (dim + 1), the Euler and solid modules: the mirrored
+/// ghost state's normal velocity -u becomes 2 U - u, so the face moves at U, its
+/// kinetic energy changed with it (Toro's moving reflecting boundary, sec. 6.3.3 of
+/// "Riemann Solvers and Numerical Methods for Fluid Dynamics").
+pub fn piston(dim: usize, wall: WallVelocity) -> BoundaryCondition {
+    BoundaryCondition::Moving(Arc::new(move |t, d, state| {
+        let Some(velocity) = wall(t) else {
+            return false;
+        };
+        let rho = state[0];
+        let momentum = state[1 + d];
+        let moved = momentum + 2.0 * velocity * rho;
+        state[1 + d] = moved;
+        state[dim + 1] += 0.5 * (moved * moved - momentum * momentum) / rho;
+        true
+    }))
 }
 
 /// Primitive to conserved state of one material.

@@ -101,6 +101,11 @@ impl ModuleDeck for MultiDeck<'_> {
         Ok(())
     }
 
+    /// Not yet: each material's ghost values at the wall would need its own mirror.
+    fn has_moving_walls(&self) -> bool {
+        false
+    }
+
     /// A region or background of `void`: no material, every level set positive there.
     fn has_void(&self) -> bool {
         true

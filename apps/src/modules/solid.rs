@@ -205,6 +205,10 @@ impl Module for Solid {
         Arc::new(move |w| s.conserved(w.rho, w.velocity, w.p))
     }
 
+    fn moving_wall(&self, wall: super::WallVelocity) -> Option<BoundaryCondition> {
+        Some(super::piston(self.dim(), wall))
+    }
+
     fn inflow(&self, points: &[TimedState]) -> BoundaryCondition {
         let points: Vec<InflowPoint> = points
             .iter()

@@ -1,0 +1,82 @@
+//! The shock-pulse boundary (issue #16, the paper's sec. 3.1 setup B) in 1-D: a wall
+//! pushing into Estane at Up = 500 m/s for 5 ns, then still for 2 ns, then letting go
+//! (`inputs/verification/shock_pulse_1d.ron`). The binder behind the shock moves at Up,
+//! and a point near the wall sees the pulse for its duration: the shock arrives at
+//! x / Us, the release from the stopped wall at 5 ns + x / (c + u) (c the compressed
+//! binder's sound speed), so 1 um from the wall the pulse lasts within 2 % of 5 ns.
+
+use amr::plotfile::read_plotfile;
+use verification::harness::{composite_field_1d, mean_over, run};
+
+const UP: f64 = 500.0;
+const DURATION: f64 = 5e-9;
+
+/// At the end of the push the binder between the wall and the shock moves at Up.
+#[test]
+fn the_pulse_drives_the_particle_velocity() {
+    let out = run(
+        "verification/shock_pulse_1d.ron",
+        "pulse-plateau",
+        &["time.final_time=5e-9".into()],
+    );
+    let u = composite_field_1d(&out, "x_velocity");
+    let dx = 50e-6 / 500.0;
+    // The shock: where the velocity passes Up / 2.
+    let front = u
+        .iter()
+        .find(|c| c.2 < 0.5 * UP)
+        .map(|c| c.0)
+        .expect("a shock in the domain");
+    let plateau = mean_over(&u, 3.0 * dx, front - 4.0 * dx, 20);
+    let worst = u
+        .iter()
+        .filter(|c| c.0 > 3.0 * dx && c.1 < front - 4.0 * dx)
+        .map(|c| (c.2 - UP).abs() / UP)
+        .fold(0.0, f64::max);
+    eprintln!("pulse: plateau {plateau:.3} m/s (worst cell {worst:.2e}), shock at {front:.3e} m");
+    assert!(
+        (plateau - UP).abs() < 1e-3 * UP && worst < 1e-2,
+        "plateau {plateau}, worst {worst:e}"
+    );
+}
+
+/// A probe 1 um from the wall sees the particle velocity above Up / 2 for the pulse's
+/// duration (plotfiles every 0.05 ns), and after the wall has let go the binder near it
+/// is nearly at rest.
+#[test]
+fn the_pulse_lasts_its_duration() {
+    let out = run(
+        "verification/shock_pulse_1d.ron",
+        "pulse-duration",
+        &["time.final_time=9e-9".into(), "output.plot_every_time=5e-11".into()],
+    );
+    let probe = 1e-6;
+    let mut series: Vec<(f64, f64)> = Vec::new();
+    for plt in &out.summary.plotfiles {
+        let p = read_plotfile(std::path::Path::new(plt)).unwrap();
+        let field = p.field_index("x_velocity").unwrap();
+        let level = &p.levels[0];
+        let cell = (probe / level.dx[0]) as i64;
+        for (b, data) in level.boxes.iter().zip(&level.data) {
+            if b.contains([cell, 0, 0]) {
+                series.push((p.time, data[[field, 0, 0, (cell - b.lo[0]) as usize]]));
+            }
+        }
+    }
+    let crossing = |rising: bool| {
+        series
+            .windows(2)
+            .find(|w| (w[0].1 < 0.5 * UP) == rising && (w[1].1 < 0.5 * UP) != rising)
+            .map(|w| w[0].0 + (0.5 * UP - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
+            .expect("the probe sees the pulse come and go")
+    };
+    let (arrival, departure) = (crossing(true), crossing(false));
+    let duration = departure - arrival;
+    let after = series.last().unwrap().1;
+    eprintln!("pulse at 1 um: arrives {arrival:.3e} s, leaves {departure:.3e} s, lasts {duration:.4e} s; u at 9 ns {after:.2} m/s");
+    assert!(
+        (duration - DURATION).abs() < 0.02 * DURATION,
+        "the pulse lasts {duration:e} s"
+    );
+    assert!(after.abs() < 0.05 * UP, "u = {after} m/s after the pulse");
+}
