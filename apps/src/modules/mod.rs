@@ -83,6 +83,12 @@ pub trait ModuleDeck {
         None
     }
 
+    /// The materials the `material` plot field numbers, in its order, for a module that
+    /// has that field (default: none).
+    fn material_names(&self) -> Option<Vec<String>> {
+        None
+    }
+
     /// Whether states may name [`VOID`], the absence of any material (default: no).
     fn has_void(&self) -> bool {
         false

@@ -101,6 +101,10 @@ impl ModuleDeck for MultiDeck<'_> {
         Ok(())
     }
 
+    fn material_names(&self) -> Option<Vec<String>> {
+        Some(self.materials.iter().map(|m| m.name.clone()).collect())
+    }
+
     /// Not yet: each material's ghost values at the wall would need its own mirror.
     fn has_moving_walls(&self) -> bool {
         false

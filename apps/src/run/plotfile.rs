@@ -17,6 +17,9 @@ pub(super) struct PlotWriter<'a> {
     resolved: &'a str,
     title: &'a str,
     plot_tags: bool,
+    /// The names of the `material` field's indices, one a line, for a module that has
+    /// that field (written as `material_names` beside the `Header`).
+    material_names: Option<String>,
     /// Every plotfile written, in order.
     pub written: Vec<PathBuf>,
     /// Wall time spent writing them.
@@ -30,6 +33,9 @@ impl<'a> PlotWriter<'a> {
             resolved,
             title: &deck.title,
             plot_tags: deck.amr.plot_tags,
+            material_names: crate::modules::of(&deck.physics)
+                .material_names()
+                .map(|names| names.join("\n") + "\n"),
             written: Vec::new(),
             time: Duration::ZERO,
         }
@@ -108,10 +114,17 @@ impl<'a> PlotWriter<'a> {
             names: &names,
             time,
             ref_ratios: &h.params.ref_ratios,
-            extra_files: vec![
-                ("job_info".into(), job_info),
+            extra_files: [
+                ("job_info".to_string(), job_info),
                 ("inputs.ron".into(), self.resolved.to_string()),
-            ],
+            ]
+            .into_iter()
+            .chain(
+                self.material_names
+                    .clone()
+                    .map(|names| ("material_names".into(), names)),
+            )
+            .collect(),
         };
         // Every rank writes its patches; rank 0 also the headers.
         write_plotfile(&path, &meta, &levels, &h.comm).map_err(io_error(&path))?;
