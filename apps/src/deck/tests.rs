@@ -204,3 +204,68 @@ fn temperature_and_reaction_settings_are_refused_by_field() {
         }
     }
 }
+
+/// Void, the shock-pulse boundary and the multi-material module's sections refused by
+/// field where they do not apply or do not make sense.
+#[test]
+fn void_pulse_and_multi_material_settings_are_refused_by_field() {
+    let cases = [
+        (
+            "sod.ron",
+            r#"state: (material: "gas""#,
+            r#"state: (material: "void""#,
+            "initial.regions.0.state.material",
+        ),
+        (
+            "shock_pulse_1d.ron",
+            "duration: 5e-9",
+            "duration: 0.0",
+            "boundaries.x.lo.duration",
+        ),
+        (
+            "shock_pulse_1d.ron",
+            "hold: 2e-9",
+            "hold: -1e-9",
+            "boundaries.x.lo.hold",
+        ),
+        (
+            "interface_gas_gas.ron",
+            "lo: Outflow, hi: Outflow",
+            "lo: Pulse(velocity: 1.0, duration: 1e-5), hi: Outflow",
+            "boundaries.x.lo",
+        ),
+        (
+            "interface_gas_gas.ron",
+            r#"(name: "right""#,
+            r#"(name: "left""#,
+            "physics.materials.1.name",
+        ),
+        (
+            "interface_gas_gas.ron",
+            r#"(name: "right""#,
+            r#"(name: "void""#,
+            "physics.materials.1.name",
+        ),
+        (
+            "interface_gas_gas.ron",
+            "Gas(gamma: 1.2)",
+            "Gas(gamma: 1.0)",
+            "physics.materials.1.model.gamma",
+        ),
+        (
+            "interface_gas_gas.ron",
+            "pressure: 1e4",
+            "temperature: 300.0",
+            "initial.regions.0.state.temperature",
+        ),
+    ];
+    for (name, from, to, want) in cases {
+        let path = verification_deck(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains(from), "{name} has no `{from}`");
+        match parse_deck(&text.replacen(from, to, 1), &path, &[]) {
+            Err(DeckError::Invalid { field, reason, .. }) => assert_eq!(field, want, "{name}: `{to}`: {reason}"),
+            other => panic!("{name} with `{to}`: expected a refusal of {want}, got {other:?}"),
+        }
+    }
+}
