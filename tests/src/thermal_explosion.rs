@@ -103,6 +103,16 @@ const B4: [f64; 7] = [
     1.0 / 40.0,
 ];
 
+/// The next step over this one from the scaled error norm (safety 0.9, exponent 1/5
+/// of the fourth-order error estimate, within a factor 5 either way).
+fn step_factor(err: f64) -> f64 {
+    if err == 0.0 {
+        5.0
+    } else {
+        (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+    }
+}
+
 /// State `(ln Y_A, Y_B, Y_C, Y_D, T)`.
 type State = [f64; 5];
 
@@ -189,13 +199,38 @@ impl Explosion {
                 t += h;
                 steps += 1;
             }
-            let factor = if err == 0.0 {
-                5.0
-            } else {
-                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-            };
+            let factor = step_factor(err);
             h *= factor;
         }
+    }
+
+    /// Advances `(Y_A, Y_B, Y_C, Y_D, T)` by `dt` at constant volume with the adaptive
+    /// Dormand-Prince method (relative tolerance `rtol`, absolute `1e-3 rtol` on the
+    /// mass fractions), starting with the trial step `*h` and leaving the last
+    /// accepted one there for the next call. `Y_A` is carried as its logarithm inside
+    /// (floored at `exp(-700)`).
+    pub fn advance(&self, y: [f64; 5], dt: f64, rtol: f64, h: &mut f64) -> [f64; 5] {
+        let atol = 1e-3 * rtol;
+        let mut s: State = [y[0].max(1e-300).ln().max(-700.0), y[1], y[2], y[3], y[4]];
+        let mut t = 0.0;
+        let mut steps = 0usize;
+        while t < dt {
+            assert!(steps < 10_000_000, "the reference chemistry does not advance");
+            let step = h.min(dt - t);
+            let (next, err) = self.step(&s, step, rtol, atol);
+            if err <= 1.0 {
+                s = next;
+                s[0] = s[0].max(-700.0);
+                t += step;
+                steps += 1;
+            }
+            let factor = step_factor(err);
+            // A step shortened to land on `dt` and accepted leaves the trial step as it was.
+            if !(err <= 1.0 && step < *h) {
+                *h = step * factor;
+            }
+        }
+        [s[0].exp(), s[1], s[2], s[3], s[4]]
     }
 
     /// The temperature after complete reaction to D from `t0` (constant Cv):

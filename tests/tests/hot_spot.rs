@@ -1,0 +1,249 @@
+//! A 1-D (slab) hot spot in reacting, conducting HMX (issue #15): the solid module with
+//! Tarver's chemistry and heat conduction (RKL2) against the independent
+//! reaction-diffusion calculation of [`verification::hot_spot`], the critical hot-spot
+//! temperature bracketed in both.
+//!
+//! Problem: HMX (hmx_epp's kinetics, Table S2 conductivities mixed by mass fraction,
+//! constant Cv = 2359 J/(kg K)) at 1900 kg/m^3, a hot layer `|x| < w = 0.1 um` at
+//! `T_hs` in HMX at `T0 = 350 K`, symmetric at `x = 0` (a reflecting wall), insulated
+//! (reflecting) at `x = L = 0.8 um`; the heat front travels `sqrt(D t)` = 0.15 um in
+//! 200 ns (`D = chi / (rho Cv)` = 1.1e-7 m^2/s at 300 K), so the far wall stays cold.
+//! Time scales: conduction `w^2 rho Cv / chi` = 90 ns at 300 K (1.5e-7 at the hot
+//! spot's 0.29 W/(m K)); the adiabatic explosion passes 2000 K after about 20 ns from
+//! 1200 K (tests/tests/thermal_explosion.rs), so the critical temperature lies near
+//! there.
+//!
+//! Criterion, on the peak temperature: the hot spot **ignites** if it passes 2000 K by
+//! `t_end` = 200 ns; it **quenches** if it never does and at `t_end` is below
+//! `T_hs - 200 K` (the fast endothermic A -> B step first drops it by
+//! 100 cal/g / Cv = 177 K; conduction then cools a subcritical one steadily, 1100 K
+//! is at 671 K at 200 ns in the reference).
+//!
+//! Constant density. The module's HMX is hmx_epp with the thermal pressure and strength
+//! switched off (Grüneisen parameter 1e-9, bulk modulus 1 MPa, no strength): the
+//! chemistry and conduction are the module's, but nothing moves, as in the reference.
+//! With hmx_epp's own Grüneisen parameter of 1.1 a hot spot at 1150 K holds
+//! `Gamma rho Cv (T_hs - T0)` = 4 GPa and unloads in `w / c` = 40 ps, long before it
+//! reacts (the heating time is nanoseconds); it then burns at nearly constant pressure,
+//! cooled by its expansion, which is another problem than the constant-density one
+//! that Tarver et al. solve; the hydrodynamic module run of that case is not here.
+//!
+//! Measured (release, 2 cores shared; w = 0.1 um, T0 = 350 K, t_end = 200 ns):
+//! - reference, 256 cells and dt = 0.2 ns: quenches at 1165.6 K, ignites at 1168.8 K;
+//!   512 cells and dt = 0.1 ns: the same bracket (1.2 s and 5.5 s for the bisections);
+//! - module (CFL 0.5, 1469 steps): 128 cells quenches at 1165.6 K, ignites at
+//!   1170.3 K; 256 cells 1165.2 and 1168.0 K (about 1 s and 4 s a run);
+//! - the default test: 1155.5 K (1 % below the reference's 1167.2 K) ends at 740 K,
+//!   1178.9 K (1 % above) at 3310 K; 2.6 s in all.
+//!
+//! Tarver, Chidester & Nichols (1996) tabulate critical hot-spot temperatures for HMX
+//! against size; their table was not found in the sources searched, so there is no
+//! comparison with it here.
+
+use physics::materials::load_material;
+use physics::materials::thermal::SpecificHeat;
+use verification::harness::{input, plot_field, run_text};
+use verification::hot_spot::Slab;
+use verification::thermal_explosion::{Explosion, Step};
+
+const HALF_WIDTH: f64 = 1.0e-7;
+const LENGTH: f64 = 8.0e-7;
+const COLD: f64 = 350.0;
+const DENSITY: f64 = 1900.0;
+const IGNITION: f64 = 2000.0;
+const FINAL_TIME: f64 = 2.0e-7;
+/// A quenched hot spot ends this far below its start.
+const QUENCH_DROP: f64 = 200.0;
+/// The module is checked this fraction below and above the reference's critical
+/// temperature (12 K; the module's own bracket lies within 3 K of the reference's).
+const MARGIN: f64 = 0.01;
+/// The bisected critical temperatures (midpoints of 5 K brackets) agree to this.
+const AGREEMENT: f64 = 0.005;
+
+/// The reference on `cells` cells, from hmx_epp's material file.
+fn reference(cells: usize) -> Slab {
+    let m = load_material(&input("materials/hmx_epp.ron")).expect("hmx_epp loads");
+    let k = m.reaction.clone().expect("hmx_epp has kinetics");
+    let SpecificHeat::Constant(cv) = m.thermal.specific_heat else {
+        panic!("hmx_epp's specific heat is constant");
+    };
+    let step = |s: &physics::materials::reaction::ArrheniusStep| Step {
+        ln_z: s.ln_z,
+        activation_kcal_per_mol: s.activation_energy_kcal_per_mol,
+        heat_cal_per_g: s.heat_cal_per_g,
+    };
+    Slab {
+        chemistry: Explosion {
+            steps: [step(&k.a_to_b), step(&k.b_to_c), step(&k.c_to_d)],
+            cv,
+        },
+        conductivity: m.conductivity.clone(),
+        density: DENSITY,
+        half_width: HALF_WIDTH,
+        length: LENGTH,
+        cold: COLD,
+        cells,
+        rtol: 1e-8,
+    }
+}
+
+/// The reference's bracket `(quenches, ignites)` to 5 K, with the quench criterion
+/// checked at its lower end.
+fn reference_bracket(cells: usize, dt: f64) -> (f64, f64) {
+    let slab = reference(cells);
+    let (lo, hi) = slab.critical(1000.0, 1400.0, 5.0, FINAL_TIME, dt, IGNITION);
+    let quenched = slab.run(lo, FINAL_TIME, dt, IGNITION);
+    assert!(
+        quenched.final_peak < lo - QUENCH_DROP,
+        "the reference at {lo} K neither ignites nor quenches: {} K at the end",
+        quenched.final_peak
+    );
+    (lo, hi)
+}
+
+/// hmx_epp's material text with the thermal pressure and the strength switched off.
+fn constant_density_hmx() -> String {
+    let text = std::fs::read_to_string(input("materials/hmx_epp.ron")).unwrap();
+    let mut out = String::new();
+    let mut skipping = 0i32;
+    for line in text.lines() {
+        let code = line.split("//").next().unwrap_or("");
+        if skipping > 0 || code.trim_start().starts_with("strength:") {
+            skipping += code.matches('(').count() as i32 - code.matches(')').count() as i32;
+            continue;
+        }
+        out.push_str(code);
+        out.push('\n');
+    }
+    let replaced = out
+        .replace("gruneisen: Constant(1.1)", "gruneisen: Constant(1.0e-9)")
+        .replace("k0: 13.34275e9", "k0: 1.0e6");
+    assert!(replaced.contains("Constant(1.0e-9)") && replaced.contains("k0: 1.0e6") && !replaced.contains("strength"));
+    // The material file's newtype variants take their struct bare (the loader's
+    // `unwrap_newtypes`); a deck writes them with their own parentheses.
+    let body = double_parentheses(&double_parentheses(&replaced, "BirchMurnaghan("), "Table(");
+    let body = body.trim();
+    body.strip_suffix(',').unwrap_or(body).to_string()
+}
+
+/// `Variant(...)` written as `Variant((...))` at the first `Variant(` of `text`.
+fn double_parentheses(text: &str, variant: &str) -> String {
+    let start = text.find(variant).expect("the variant is in the material") + variant.len();
+    let mut depth = 1;
+    let end = start
+        + text[start..]
+            .char_indices()
+            .find(|&(_, c)| {
+                depth += match c {
+                    '(' => 1,
+                    ')' => -1,
+                    _ => 0,
+                };
+                depth == 0
+            })
+            .expect("balanced parentheses")
+            .0;
+    format!("{}({})){}", &text[..start], &text[start..end], &text[end + 1..])
+}
+
+fn deck(hot: f64, cells: usize) -> String {
+    let material = constant_density_hmx();
+    format!(
+        r#"(
+    title: "1-D hot spot in HMX at {hot} K",
+    geometry: (cells: [{cells}], prob_lo: [0.0], prob_hi: [{LENGTH:e}]),
+    boundaries: (x: (lo: Reflecting, hi: Reflecting)),
+    amr: (max_grid_size: {cells}, blocking_factor: 4),
+    time: (final_time: {FINAL_TIME:e}, cfl: 0.5),
+    physics: Solid(material: {material}, reaction: (), conduction: true),
+    initial: Regions(
+        background: (material: "hmx_epp", density: {DENSITY}, velocity: [0.0], temperature: {COLD}),
+        regions: [(shape: Box(lo: [-1.0], hi: [{HALF_WIDTH:e}]),
+                   state: (material: "hmx_epp", density: {DENSITY}, velocity: [0.0], temperature: {hot}))],
+    ),
+    output: (plot_initial: false),
+)"#
+    )
+}
+
+/// The module's peak temperature at the end, and its steps.
+fn module_peak(hot: f64, cells: usize) -> (f64, usize) {
+    let ran = run_text(&format!("hot_spot_{hot:.0}_{cells}"), &deck(hot, cells));
+    let t = plot_field(&ran, 0, "temperature");
+    (t.iter().copied().fold(f64::MIN, f64::max), ran.integrals.len() - 1)
+}
+
+#[test]
+fn a_slab_hot_spot_quenches_below_and_ignites_above_the_reference_critical_temperature() {
+    let start = std::time::Instant::now();
+    let (lo, hi) = reference_bracket(256, 2.0e-10);
+    let critical = 0.5 * (lo + hi);
+    eprintln!(
+        "reference (256 cells, dt 0.2 ns): quenches at {lo:.1} K, ignites at {hi:.1} K ({:.1} s)",
+        start.elapsed().as_secs_f64()
+    );
+    let cold = critical * (1.0 - MARGIN);
+    let hot = critical * (1.0 + MARGIN);
+    let start = std::time::Instant::now();
+    let (below, steps_below) = module_peak(cold, 128);
+    let (above, steps_above) = module_peak(hot, 128);
+    eprintln!(
+        "module (128 cells): {cold:.1} K ends at {below:.1} K ({steps_below} steps), {hot:.1} K at {above:.1} K \
+         ({steps_above} steps); {:.1} s",
+        start.elapsed().as_secs_f64()
+    );
+    assert!(
+        below < cold - QUENCH_DROP,
+        "the module's hot spot at {cold} K does not quench: {below} K"
+    );
+    assert!(
+        above > IGNITION,
+        "the module's hot spot at {hot} K does not ignite: {above} K"
+    );
+}
+
+/// The bracket by bisection in both calculations, and the reference's own accuracy:
+/// twice the cells and half the step (measured figures in the module docs above).
+#[test]
+#[ignore = "bisection with the module, about a minute in release"]
+fn critical_temperature_bisected_in_the_module_and_the_refined_reference() {
+    let start = std::time::Instant::now();
+    let coarse = reference_bracket(256, 2.0e-10);
+    let fine = reference_bracket(512, 1.0e-10);
+    eprintln!(
+        "reference: 256 cells, dt 0.2 ns {coarse:?}; 512 cells, dt 0.1 ns {fine:?} ({:.1} s)",
+        start.elapsed().as_secs_f64()
+    );
+    let (mut lo, mut hi) = (1100.0, 1250.0);
+    let start = std::time::Instant::now();
+    for cells in [128, 256] {
+        let ignites = |t: f64| {
+            let (peak, _) = module_peak(t, cells);
+            assert!(
+                peak > IGNITION || peak < t - QUENCH_DROP,
+                "the module at {t} K neither ignites nor quenches: {peak} K"
+            );
+            peak > IGNITION
+        };
+        assert!(!ignites(lo) && ignites(hi));
+        let (mut a, mut b) = (lo, hi);
+        while b - a > 5.0 {
+            let mid = 0.5 * (a + b);
+            if ignites(mid) {
+                b = mid;
+            } else {
+                a = mid;
+            }
+        }
+        eprintln!(
+            "module, {cells} cells: quenches at {a:.1} K, ignites at {b:.1} K ({:.1} s)",
+            start.elapsed().as_secs_f64()
+        );
+        let critical = 0.5 * (fine.0 + fine.1);
+        assert!(
+            (0.5 * (a + b) - critical).abs() < AGREEMENT * critical,
+            "module {a}-{b} K vs reference {fine:?}"
+        );
+        (lo, hi) = (a - 20.0, b + 20.0);
+    }
+}
