@@ -9,7 +9,8 @@
 //! (eq. S1.3 with the heat release of S1.11-S1.12 and no flow; Tarver, Chidester &
 //! Nichols, J. Phys. Chem. 100 (1996) 5794, solve the same equations for their hot
 //! spots) on `0 < x < L`, symmetric at `x = 0` (zero flux) and insulated at `x = L`,
-//! hot (`T_hs`) for `x < w` and cold (`T0`) beyond. Constant density: the model the
+//! hot (`T_hs`) for `x < w` and cold (`T0`) beyond; or the same in a cylinder's radius
+//! (`(1/r) d/dr (r chi dT/dr)`, hot for `r < w`). Constant density: the model the
 //! module is compared with has no thermal pressure (see `tests/tests/hot_spot.rs`).
 //!
 //! Method of lines on a uniform grid of its own, split by Strang (diffusion half step,
@@ -47,6 +48,9 @@ pub struct Slab {
     pub cells: usize,
     /// Relative tolerance of the chemistry.
     pub rtol: f64,
+    /// `false`: a slab (x); `true`: a cylinder (r, the hot spot `r < w`), where the
+    /// finite-volume faces have area `r_f` and the cells volume `r_i dr` per radian.
+    pub cylindrical: bool,
 }
 
 /// What a run gave.
@@ -115,8 +119,18 @@ impl Slab {
                 self.conductivity.mixture(t, &y) * tau / (rho_cv * dx * dx)
             })
             .collect();
-        let left = |i: usize| if i == 0 { 0.0 } else { r[i - 1] };
-        let right = |i: usize| if i + 1 == n { 0.0 } else { r[i] };
+        // Cylinder: the flux through face i + 1/2 (at r = (i + 1) dx) over the volume of
+        // cell i (centre (i + 1/2) dx), both per dx: factor (i + 1) / (i + 1/2) on the
+        // right face of cell i and i / (i + 1/2) on its left.
+        let geometry = |face: usize, cell: usize| {
+            if self.cylindrical {
+                face as f64 / (cell as f64 + 0.5)
+            } else {
+                1.0
+            }
+        };
+        let left = |i: usize| if i == 0 { 0.0 } else { r[i - 1] * geometry(i, i) };
+        let right = |i: usize| if i + 1 == n { 0.0 } else { r[i] * geometry(i + 1, i) };
         let t: Vec<f64> = cells.iter().map(|c| c[4]).collect();
         // Sub-, main and super-diagonal and right-hand side.
         let a: Vec<f64> = (0..n).map(|i| -0.5 * left(i)).collect();
@@ -214,6 +228,7 @@ mod tests {
             cold: 300.0,
             cells: 40,
             rtol: 1e-8,
+            cylindrical: false,
         };
         let mut cells: Vec<[f64; 5]> = (0..40)
             .map(|i| [1.0, 0.0, 0.0, 0.0, if i < 10 { 400.0 } else { 300.0 }])

@@ -1,4 +1,4 @@
-//! A 1-D (slab) hot spot in reacting, conducting HMX (issue #15): the solid module with
+//! A 1-D (slab) and a 2-D (cylinder) hot spot in reacting, conducting HMX (issue #15): the solid module with
 //! Tarver's chemistry and heat conduction (RKL2) against the independent
 //! reaction-diffusion calculation of [`verification::hot_spot`], the critical hot-spot
 //! temperature bracketed in both.
@@ -36,6 +36,12 @@
 //! - the default test: 1155.5 K (1 % below the reference's 1167.2 K) ends at 740 K,
 //!   1178.9 K (1 % above) at 3310 K; 2.6 s in all.
 //!
+//! - cylinder (ignored test; radius 0.1 um, 0.5 um square quarter plane on 80 x 80
+//!   cells, reference in r on 160 cells): reference quenches at 1192.2 K, ignites at
+//!   1196.9 K (the same on 320 cells at half the step; 2.6 s); the module quenches
+//!   1 % below (1182.6 K, 479 K at the end) and ignites 1 % above (1206.5 K, 2361 K),
+//!   264 s for the two runs.
+//!
 //! Tarver, Chidester & Nichols (1996) tabulate critical hot-spot temperatures for HMX
 //! against size; their table was not found in the sources searched, so there is no
 //! comparison with it here.
@@ -60,8 +66,13 @@ const MARGIN: f64 = 0.01;
 /// The bisected critical temperatures (midpoints of 5 K brackets) agree to this.
 const AGREEMENT: f64 = 0.005;
 
-/// The reference on `cells` cells, from hmx_epp's material file.
+/// The slab reference on `cells` cells, from hmx_epp's material file.
 fn reference(cells: usize) -> Slab {
+    reference_in(cells, LENGTH, false)
+}
+
+/// The reference on `cells` cells over `length`, slab or cylinder.
+fn reference_in(cells: usize, length: f64, cylindrical: bool) -> Slab {
     let m = load_material(&input("materials/hmx_epp.ron")).expect("hmx_epp loads");
     let k = m.reaction.clone().expect("hmx_epp has kinetics");
     let SpecificHeat::Constant(cv) = m.thermal.specific_heat else {
@@ -80,18 +91,23 @@ fn reference(cells: usize) -> Slab {
         conductivity: m.conductivity.clone(),
         density: DENSITY,
         half_width: HALF_WIDTH,
-        length: LENGTH,
+        length,
         cold: COLD,
         cells,
         rtol: 1e-8,
+        cylindrical,
     }
 }
 
 /// The reference's bracket `(quenches, ignites)` to 5 K, with the quench criterion
 /// checked at its lower end.
 fn reference_bracket(cells: usize, dt: f64) -> (f64, f64) {
-    let slab = reference(cells);
-    let (lo, hi) = slab.critical(1000.0, 1400.0, 5.0, FINAL_TIME, dt, IGNITION);
+    bracket_of(&reference(cells), dt, 1400.0)
+}
+
+/// Bisection from 1000 K to `hottest`.
+fn bracket_of(slab: &Slab, dt: f64, hottest: f64) -> (f64, f64) {
+    let (lo, hi) = slab.critical(1000.0, hottest, 5.0, FINAL_TIME, dt, IGNITION);
     let quenched = slab.run(lo, FINAL_TIME, dt, IGNITION);
     assert!(
         quenched.final_peak < lo - QUENCH_DROP,
@@ -192,14 +208,7 @@ fn a_slab_hot_spot_quenches_below_and_ignites_above_the_reference_critical_tempe
          ({steps_above} steps); {:.1} s",
         start.elapsed().as_secs_f64()
     );
-    assert!(
-        below < cold - QUENCH_DROP,
-        "the module's hot spot at {cold} K does not quench: {below} K"
-    );
-    assert!(
-        above > IGNITION,
-        "the module's hot spot at {hot} K does not ignite: {above} K"
-    );
+    check_verdicts("hot spot", (cold, below), (hot, above));
 }
 
 /// The bracket by bisection in both calculations, and the reference's own accuracy:
@@ -246,4 +255,75 @@ fn critical_temperature_bisected_in_the_module_and_the_refined_reference() {
         );
         (lo, hi) = (a - 20.0, b + 20.0);
     }
+}
+
+/// The 2-D cylinder of the same radius: a quarter of the plane (reflecting on the
+/// axes), a disc `r < w` at `T_hs` (cells whose centre is inside), 0.5 um square on
+/// 80 x 80 cells (6.25 nm, as the slab); the reference in `r` on 0 < r < 0.5 um. The
+/// cylinder loses heat faster than the slab, so its critical temperature is higher.
+#[test]
+#[ignore = "two 2-D module runs of 6400 cells, about a minute in release"]
+fn a_cylindrical_hot_spot_quenches_below_and_ignites_above_the_reference_critical_temperature() {
+    const SIDE: f64 = 5.0e-7;
+    const CELLS: usize = 80;
+    let start = std::time::Instant::now();
+    let (lo, hi) = bracket_of(&reference_in(160, SIDE, true), 2.0e-10, 1600.0);
+    let fine = bracket_of(&reference_in(320, SIDE, true), 1.0e-10, 1600.0);
+    let critical = 0.5 * (lo + hi);
+    eprintln!(
+        "cylinder reference: 160 cells, dt 0.2 ns quenches at {lo:.1} K, ignites at {hi:.1} K; 320 cells, dt 0.1 ns \
+         {fine:?} ({:.1} s)",
+        start.elapsed().as_secs_f64()
+    );
+    let material = constant_density_hmx();
+    let deck = |hot: f64| {
+        format!(
+            r#"(
+    title: "2-D cylindrical hot spot in HMX at {hot} K",
+    geometry: (cells: [{CELLS}, {CELLS}], prob_lo: [0.0, 0.0], prob_hi: [{SIDE:e}, {SIDE:e}]),
+    boundaries: (x: (lo: Reflecting, hi: Reflecting), y: (lo: Reflecting, hi: Reflecting)),
+    amr: (max_grid_size: {CELLS}, blocking_factor: 4),
+    time: (final_time: {FINAL_TIME:e}, cfl: 0.5),
+    physics: Solid(material: {material}, reaction: (), conduction: true),
+    initial: Regions(
+        background: (material: "hmx_epp", density: {DENSITY}, velocity: [0.0, 0.0], temperature: {COLD}),
+        regions: [(shape: Sphere(center: [0.0, 0.0], radius: {HALF_WIDTH:e}),
+                   state: (material: "hmx_epp", density: {DENSITY}, velocity: [0.0, 0.0], temperature: {hot}))],
+    ),
+    output: (plot_initial: false),
+)"#
+        )
+    };
+    let peak = |hot: f64| {
+        let ran = run_text(&format!("hot_cylinder_{hot:.0}"), &deck(hot));
+        plot_field(&ran, 0, "temperature")
+            .iter()
+            .copied()
+            .fold(f64::MIN, f64::max)
+    };
+    let (cold, hot) = (critical * (1.0 - MARGIN), critical * (1.0 + MARGIN));
+    let start = std::time::Instant::now();
+    let (below, above) = (peak(cold), peak(hot));
+    eprintln!(
+        "cylinder module ({CELLS} x {CELLS}): {cold:.1} K ends at {below:.1} K, {hot:.1} K at {above:.1} K ({:.1} s)",
+        start.elapsed().as_secs_f64()
+    );
+    check_verdicts("cylinder", (cold, below), (hot, above));
+}
+
+/// The module's hot spot quenched from `cold.0` (final peak `cold.1`) and ignited from
+/// `hot.0` (final peak `hot.1`).
+fn check_verdicts(what: &str, cold: (f64, f64), hot: (f64, f64)) {
+    assert!(
+        cold.1 < cold.0 - QUENCH_DROP,
+        "the module's {what} at {} K does not quench: {} K",
+        cold.0,
+        cold.1
+    );
+    assert!(
+        hot.1 > IGNITION,
+        "the module's {what} at {} K does not ignite: {} K",
+        hot.0,
+        hot.1
+    );
 }
