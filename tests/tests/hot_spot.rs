@@ -26,7 +26,13 @@
 //! `Gamma rho Cv (T_hs - T0)` = 4 GPa and unloads in `w / c` = 40 ps, long before it
 //! reacts (the heating time is nanoseconds); it then burns at nearly constant pressure,
 //! cooled by its expansion, which is another problem than the constant-density one
-//! that Tarver et al. solve; the hydrodynamic module run of that case is not here.
+//! that Tarver et al. solve. Not tested here: run once with hmx_epp itself (the same
+//! deck on 64 cells, outflow far face, about 2.5e5 acoustic steps, 70 s a run), the
+//! peak temperature at 200 ns was 4684 K from 1000 K, 4964 K from 1178.9 K, 4673 K
+//! from 1300 K and 882 K from 1500 K; from 1000 K the end state beside the wall is at
+//! 9.9 GPa and 660-810 kg/m^3, above the 3662 K of complete reaction at constant
+//! volume. That is not understood (not even the sign of the effect against the
+//! constant-density critical temperature), so it is no verdict on ignition.
 //!
 //! Measured (release, 2 cores shared; w = 0.1 um, T0 = 350 K, t_end = 200 ns):
 //! - reference, 256 cells and dt = 0.2 ns: quenches at 1165.6 K, ignites at 1168.8 K;
