@@ -24,12 +24,7 @@ impl ModuleDeck for EulerDeck<'_> {
             return refuse("physics.materials", "lists no material");
         }
         for (name, m) in self.0 {
-            if !(m.gamma > 1.0 && m.gamma.is_finite()) {
-                return refuse(format!("physics.materials.{name}.gamma"), "must be greater than 1");
-            }
-            if !(m.p_inf >= 0.0 && m.p_inf.is_finite()) {
-                return refuse(format!("physics.materials.{name}.p_inf"), "must be zero or positive");
-            }
+            validate_gas(m, &format!("physics.materials.{name}"))?;
         }
         Ok(())
     }
@@ -42,24 +37,7 @@ impl ModuleDeck for EulerDeck<'_> {
                 format!("`{}` is not among physics.materials {known:?}", s.material),
             );
         };
-        let Some(pressure) = s.pressure else {
-            return refuse(
-                format!("{field}.temperature"),
-                "cannot set an Euler state: the stiffened gases have no caloric EOS; give `pressure`",
-            );
-        };
-        if !(pressure + m.p_inf > 0.0 && pressure.is_finite()) {
-            let why = if m.p_inf == 0.0 {
-                format!("is {pressure}; pressure must be positive")
-            } else {
-                format!(
-                    "is {pressure}; it must exceed -p_inf = {} of `{}`",
-                    -m.p_inf, s.material
-                )
-            };
-            return refuse(format!("{field}.pressure"), why);
-        }
-        Ok(())
+        validate_gas_state(m, s, field)
     }
 
     fn gases(&self) -> Option<&BTreeMap<String, StiffenedGas>> {
@@ -73,6 +51,42 @@ impl ModuleDeck for EulerDeck<'_> {
             gases: self.0.clone(),
         })
     }
+}
+
+/// Refuses the parameters of a stiffened gas that no state can have; `field` is the
+/// gas's path in the deck (also the multi-material module's gases).
+pub(super) fn validate_gas(gas: &StiffenedGas, field: &str) -> Result<(), Refusal> {
+    if !(gas.gamma > 1.0 && gas.gamma.is_finite()) {
+        return refuse(format!("{field}.gamma"), "must be greater than 1");
+    }
+    if !(gas.p_inf >= 0.0 && gas.p_inf.is_finite()) {
+        return refuse(format!("{field}.p_inf"), "must be zero or positive");
+    }
+    Ok(())
+}
+
+/// Refuses a state `s` of the stiffened gas `gas` (`field` is its path): a temperature
+/// instead of a pressure (the gases have no caloric EOS), or a pressure at or below
+/// -p_inf.
+pub(super) fn validate_gas_state(gas: &StiffenedGas, s: &StateDeck, field: &str) -> Result<(), Refusal> {
+    let Some(pressure) = s.pressure else {
+        return refuse(
+            format!("{field}.temperature"),
+            "cannot set a gas's state: the stiffened gases have no caloric EOS; give `pressure`",
+        );
+    };
+    if !(pressure + gas.p_inf > 0.0 && pressure.is_finite()) {
+        let why = if gas.p_inf == 0.0 {
+            format!("is {pressure}; pressure must be positive")
+        } else {
+            format!(
+                "is {pressure}; it must exceed -p_inf = {} of `{}`",
+                -gas.p_inf, s.material
+            )
+        };
+        return refuse(format!("{field}.pressure"), why);
+    }
+    Ok(())
 }
 
 /// The Euler module with the deck's gases, which its conversions take by name.

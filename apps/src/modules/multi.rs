@@ -61,13 +61,8 @@ impl ModuleDeck for MultiDeck<'_> {
                 return refuse(format!("{field}.name"), format!("`{}` is listed twice", m.name));
             }
             match &m.model {
-                PhaseDeck::Gas { gamma, p_inf } => {
-                    if !(*gamma > 1.0 && gamma.is_finite()) {
-                        return refuse(format!("{field}.model.gamma"), "must be greater than 1");
-                    }
-                    if !(*p_inf >= 0.0 && p_inf.is_finite()) {
-                        return refuse(format!("{field}.model.p_inf"), "must be zero or positive");
-                    }
+                &PhaseDeck::Gas { gamma, p_inf } => {
+                    super::euler::validate_gas(&StiffenedGas { gamma, p_inf }, &format!("{field}.model"))?
                 }
             }
         }
@@ -85,20 +80,8 @@ impl ModuleDeck for MultiDeck<'_> {
                 format!("`{}` is not among physics.materials {known:?}", s.material),
             );
         };
-        let Some(pressure) = s.pressure else {
-            return refuse(
-                format!("{field}.temperature"),
-                "cannot set a gas's state: the stiffened gases have no caloric EOS; give `pressure`",
-            );
-        };
-        let PhaseDeck::Gas { p_inf, .. } = self.materials[m].model;
-        if !(pressure + p_inf > 0.0 && pressure.is_finite()) {
-            return refuse(
-                format!("{field}.pressure"),
-                format!("is {pressure}; it must exceed -p_inf = {} of `{}`", -p_inf, s.material),
-            );
-        }
-        Ok(())
+        let PhaseDeck::Gas { gamma, p_inf } = self.materials[m].model;
+        super::euler::validate_gas_state(&StiffenedGas { gamma, p_inf }, s, field)
     }
 
     fn material_names(&self) -> Option<Vec<String>> {
