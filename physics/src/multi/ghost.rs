@@ -156,11 +156,9 @@ fn fill_material(
     let data = state.data.as_slice().expect("patch data is contiguous");
     let phi = &data[module.levelset(m) * cells.len..(module.levelset(m) + 1) * cells.len];
     let primitive_of = |k: usize, o: usize| {
-        let (off, n) = (module.offsets[k], module.phases[k].solver().components().len());
+        let n = module.phases[k].solver().components().len();
         let mut u = [0.0; MAX_COMPONENTS];
-        for (c, v) in u.iter_mut().enumerate().take(n) {
-            *v = data[(off + c) * cells.len + o];
-        }
+        module.read_material(data, cells.len, k, o, &mut u[..n]);
         module.phases[k].primitive(&u[..n])
     };
     // The extension runs where m's ghost values can matter before the next pass

@@ -54,6 +54,8 @@ pub struct MultiMaterial {
     phases: Vec<Arc<dyn Phase>>,
     /// The first component of each material's state.
     offsets: Vec<usize>,
+    /// The component of the first material's level set (the others follow it).
+    first_levelset: usize,
     components: Vec<ComponentInfo>,
     /// The pressure of void, and the least normal stress two materials in contact
     /// keep: below it they separate.
@@ -94,6 +96,7 @@ impl MultiMaterial {
                 });
             }
         }
+        let first_levelset = components.len();
         for phase in &phases {
             components.push(ComponentInfo {
                 name: format!("levelset_{}", phase.name()),
@@ -126,6 +129,7 @@ impl MultiMaterial {
             dim,
             phases,
             offsets,
+            first_levelset,
             components,
             void_pressure,
             reinit_passes: [1, 6],
@@ -144,7 +148,15 @@ impl MultiMaterial {
 
     /// The component of material m's level set.
     pub fn levelset(&self, m: usize) -> usize {
-        self.offsets.last().copied().unwrap_or(0) + self.phases.last().map_or(0, |p| p.solver().components().len()) + m
+        self.first_levelset + m
+    }
+
+    /// The material present where the level sets are `phi(m)`: the one negative there
+    /// (the most negative, should overlap resolution not have run), or `None` for void.
+    fn present(&self, phi: impl Fn(usize) -> f64) -> Option<usize> {
+        (0..self.phases.len())
+            .filter(|&m| phi(m) < 0.0)
+            .min_by(|&a, &b| phi(a).total_cmp(&phi(b)))
     }
 
     /// The first component of material m's state.
@@ -158,12 +170,18 @@ impl MultiMaterial {
         let base = self.levelset(0) * cells.len;
         (0..cells.len)
             .map(|o| {
-                (0..self.phases.len())
-                    .filter(|&m| data[base + m * cells.len + o] < 0.0)
-                    .min_by(|&a, &b| data[base + a * cells.len + o].total_cmp(&data[base + b * cells.len + o]))
+                self.present(|m| data[base + m * cells.len + o])
                     .map_or(-1, |m| m as i32)
             })
             .collect()
+    }
+
+    /// Material m's components at flat index `o` of patch storage `data` (components
+    /// `len` apart), into `u` (as long as m's state).
+    pub fn read_material(&self, data: &[f64], len: usize, m: usize, o: usize, u: &mut [f64]) {
+        for (c, v) in u.iter_mut().enumerate() {
+            *v = data[(self.offsets[m] + c) * len + o];
+        }
     }
 
     /// Does material m reach the patch (its level set within [`ACTIVE_CELLS`] of some
@@ -215,9 +233,7 @@ impl MultiMaterial {
         let mut u = vec![0.0; n];
         for (p, o) in cells.each(state.valid) {
             if data[phi + o] < reach {
-                for (c, v) in u.iter_mut().enumerate() {
-                    *v = data[(self.offsets[m] + c) * cells.len + o];
-                }
+                self.read_material(data, cells.len, m, o, &mut u);
                 f(p, &u);
             }
         }
@@ -229,32 +245,20 @@ impl MultiMaterial {
         let nm = self.phases.len();
         let base = self.levelset(0);
         let data = state.data.as_slice_mut().expect("patch data is contiguous");
-        let mut phis: Vec<Vec<f64>> = (0..nm)
-            .map(|m| data[(base + m) * cells.len..(base + m + 1) * cells.len].to_vec())
-            .collect();
-        let resolve = |phis: &mut Vec<Vec<f64>>, region: IndexBox| {
-            let mut values = vec![0.0; nm];
-            for (_, o) in cells.each(region) {
-                for m in 0..nm {
-                    values[m] = phis[m][o];
-                }
-                levelset::resolve_overlap(&mut values);
-                for m in 0..nm {
-                    phis[m][o] = values[m];
-                }
-            }
-        };
-        resolve(&mut phis, cells.bx);
+        let block = base * cells.len..(base + nm) * cells.len;
+        let mut phis = data[block.clone()].to_vec();
+        resolve_overlaps(&mut phis, &cells, cells.bx, nm);
         let reach = ACTIVE_CELLS * self.dx_min(geom);
-        for phi in phis.iter_mut() {
+        for phi in phis.chunks_mut(cells.len) {
             if phi.iter().any(|&v| v < reach) {
                 levelset::reinitialise(phi, &cells, valid, self.dim, geom.dx, self.ghost_width() as usize);
             }
         }
-        resolve(&mut phis, valid);
-        for (m, phi) in phis.iter().enumerate() {
+        resolve_overlaps(&mut phis, &cells, valid, nm);
+        let data = &mut data[block];
+        for m in 0..nm {
             for (_, o) in cells.each(valid) {
-                data[(base + m) * cells.len + o] = phi[o];
+                data[m * cells.len + o] = phis[m * cells.len + o];
             }
         }
     }
@@ -263,6 +267,21 @@ impl MultiMaterial {
         match event {
             LevelEvent::Stepped { .. } => self.reinit_passes[0],
             LevelEvent::Regridded => self.reinit_passes[1],
+        }
+    }
+}
+
+/// [`levelset::resolve_overlap`] on every cell of `region`: `block` holds the `nm` level
+/// sets one after another over `cells`.
+fn resolve_overlaps(block: &mut [f64], cells: &Cells, region: IndexBox, nm: usize) {
+    let mut values = vec![0.0; nm];
+    for (_, o) in cells.each(region) {
+        for (m, v) in values.iter_mut().enumerate() {
+            *v = block[m * cells.len + o];
+        }
+        levelset::resolve_overlap(&mut values);
+        for (m, v) in values.iter().enumerate() {
+            block[m * cells.len + o] = *v;
         }
     }
 }
@@ -402,16 +421,14 @@ impl PhysicsModule for MultiMaterial {
                 if phi >= 0.0 {
                     continue;
                 }
-                for (c, v) in u.iter_mut().enumerate() {
-                    *v = data[(self.offsets[m] + c) * cells.len + o];
-                    if !v.is_finite() {
-                        return Err(BadCell::new(
-                            p,
-                            &self.components[self.offsets[m] + c].name,
-                            *v,
-                            "not a finite number",
-                        ));
-                    }
+                self.read_material(data, cells.len, m, o, &mut u);
+                if let Some(c) = u.iter().position(|v| !v.is_finite()) {
+                    return Err(BadCell::new(
+                        p,
+                        &self.components[self.offsets[m] + c].name,
+                        u[c],
+                        "not a finite number",
+                    ));
                 }
                 let w = phase.primitive(&u);
                 if w.rho.is_nan() || w.rho <= 0.0 {
@@ -506,17 +523,9 @@ impl PhysicsModule for MultiMaterial {
         let nm = self.phases.len();
         let base = self.levelset(0);
         let data = state.data.as_slice_mut().expect("patch data is contiguous");
-        let mut values = vec![0.0; nm];
+        let block = &mut data[base * cells.len..(base + nm) * cells.len];
         for region in regions {
-            for (_, o) in cells.each(*region) {
-                for m in 0..nm {
-                    values[m] = data[(base + m) * cells.len + o];
-                }
-                levelset::resolve_overlap(&mut values);
-                for m in 0..nm {
-                    data[(base + m) * cells.len + o] = values[m];
-                }
-            }
+            resolve_overlaps(block, &cells, *region, nm);
         }
     }
 
@@ -541,13 +550,7 @@ impl PhysicsModule for MultiMaterial {
 
     fn total_densities(&self, state: &Patch, cell: amr::IntVect, out: &mut [f64]) {
         out.fill(0.0);
-        let present = (0..self.phases.len())
-            .filter(|&m| state.get(self.levelset(m), cell) < 0.0)
-            .min_by(|&a, &b| {
-                state
-                    .get(self.levelset(a), cell)
-                    .total_cmp(&state.get(self.levelset(b), cell))
-            });
+        let present = self.present(|m| state.get(self.levelset(m), cell));
         if let Some(m) = present {
             let n = self.phases[m].solver().components().len();
             let u: Vec<f64> = (0..n).map(|c| state.get(self.offsets[m] + c, cell)).collect();
