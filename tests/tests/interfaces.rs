@@ -5,7 +5,7 @@
 //! contact is.
 
 use verification::exact_riemann::{ExactRiemann, GasState, Wave};
-use verification::harness::{composite_field_1d, l1, mean_over, plot_field, run, worst};
+use verification::harness::{composite_field_1d, crossing, mean_over, plot_field, run, worst};
 
 /// A tube: its deck and exact initial states.
 struct Tube {
@@ -63,17 +63,13 @@ fn gas(rho: f64, u: f64, p: f64, gamma: f64, p_inf: f64) -> GasState {
     }
 }
 
-/// Where a 1-D profile first changes from below `level` to above it (or back) in
-/// [a, b], linear between cell centres.
-fn crossing(profile: &[(f64, f64, f64)], level: f64, a: f64, b: f64) -> Option<f64> {
-    let c: Vec<(f64, f64)> = profile
-        .iter()
-        .map(|c| (0.5 * (c.0 + c.1), c.2))
-        .filter(|c| c.0 >= a && c.0 <= b)
-        .collect();
-    c.windows(2)
-        .find(|w| (w[0].1 - level) * (w[1].1 - level) <= 0.0 && w[0].1 != w[1].1)
-        .map(|w| w[0].0 + (level - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
+/// The L1 density error of a composite 1-D profile (uniform or refined) against the
+/// exact solution started at `x0`, at time `t`: each cell against the exact average
+/// over itself.
+fn l1_density(rho: &[(f64, f64, f64)], exact: &ExactRiemann, x0: f64, t: f64) -> f64 {
+    rho.iter()
+        .map(|c| (c.2 - exact.cell_averages(x0, t, c.0, c.1, 1)[0].rho).abs() * (c.1 - c.0))
+        .sum()
 }
 
 fn measure(tube: &Tube, name: &str, overrides: &[&str]) -> Measured {
@@ -107,7 +103,7 @@ fn measure(tube: &Tube, name: &str, overrides: &[&str]) -> Measured {
             .max(rel(mean_over(&u, a, b, 1), exact.u_star()))
             .max(rel(mean_over(&p, a, b, 1), exact.p_star()));
     }
-    let interface = crossing(&material, 0.5, 0.0, 1.0).expect("the materials meet somewhere");
+    let interface = crossing(&material, 0.5, 0.0, 1.0);
     let mut front_cells: f64 = 0.0;
     // Each shock is searched for on its side of the interface, clear of the jump there.
     for (wave, from, to, ahead, behind) in [
@@ -130,16 +126,11 @@ fn measure(tube: &Tube, name: &str, overrides: &[&str]) -> Measured {
             if (behind - ahead).abs() < 1e-3 * ahead {
                 continue; // no shock: the helium tube's helium is already at p*
             }
-            let x = crossing(&rho, 0.5 * (ahead + behind), from, to).expect("the shock is in the domain");
+            let x = crossing(&rho, 0.5 * (ahead + behind), from, to);
             front_cells = front_cells.max((x - at(speed)).abs() / dx);
         }
     }
-    // L1 over the composite cells (uniform or refined), each against the exact
-    // average over itself.
-    let l1_density: f64 = rho
-        .iter()
-        .map(|c| (c.2 - exact.cell_averages(tube.x0, tube.t, c.0, c.1, 1)[0].rho).abs() * (c.1 - c.0))
-        .sum();
+    let l1_density = l1_density(&rho, &exact, tube.x0, tube.t);
     let m = Measured {
         plateau,
         interface_cells: (interface - contact).abs() / dx,
@@ -276,14 +267,7 @@ fn water_air_tube_beats_the_diffuse_interface() {
     );
     let diffuse = run("verification/water_air.ron", "interface-water-air-diffuse", &[]);
     let exact = ExactRiemann::new(left, right);
-    let rho = composite_field_1d(&diffuse, "density");
-    let want: Vec<f64> = exact
-        .cell_averages(0.7, 240e-6, 0.0, 1.0, rho.len())
-        .iter()
-        .map(|w| w.rho)
-        .collect();
-    let got: Vec<f64> = rho.iter().map(|c| c.2).collect();
-    let diffuse_l1 = l1(&got, &want, 1.0 / rho.len() as f64);
+    let diffuse_l1 = l1_density(&composite_field_1d(&diffuse, "density"), &exact, 0.7, 240e-6);
     eprintln!(
         "water-air L1(rho): sharp {:.4e}, diffuse {diffuse_l1:.4e}",
         sharp.l1_density
@@ -420,14 +404,7 @@ fn the_same_gas_on_both_sides_reproduces_sod() {
     );
     let single = run("verification/sod.ron", "interface-same-gas-single", &[]);
     let exact = ExactRiemann::new(left, right);
-    let rho = composite_field_1d(&single, "density");
-    let want: Vec<f64> = exact
-        .cell_averages(0.5, 0.2, 0.0, 1.0, rho.len())
-        .iter()
-        .map(|w| w.rho)
-        .collect();
-    let got: Vec<f64> = rho.iter().map(|c| c.2).collect();
-    let single_l1 = l1(&got, &want, 1.0 / rho.len() as f64);
+    let single_l1 = l1_density(&composite_field_1d(&single, "density"), &exact, 0.5, 0.2);
     eprintln!(
         "Sod L1(rho): level set {:.4e}, one material {single_l1:.4e}",
         sharp.l1_density
@@ -641,7 +618,7 @@ fn water_released_into_void() {
     let u_error = (mean_over(&u, a, b, 3) - u_star).abs() / u_star;
     let rho_error = (mean_over(&rho, a, b, 3) - rho_star).abs() / rho_star;
     let p_error = mean_over(&p, a, b, 3).abs() / p0;
-    let position = crossing(&material, -0.5, 0.0, 1.0).expect("the surface is in the domain");
+    let position = crossing(&material, -0.5, 0.0, 1.0);
     let surface_cells = (position - surface).abs() / dx;
     let drift = out.summary.totals.as_ref().expect("totals").relative_drift[0];
     eprintln!(
