@@ -294,6 +294,9 @@ pub enum PhaseDeck {
         #[serde(default)]
         p_inf: f64,
     },
+    /// An elastoplastic solid of the material library, by file or inline (as in the
+    /// `Solid` module's `material`), inert, with its material file's specific heat.
+    Solid { material: MaterialDeck },
 }
 
 fn is_false(b: &bool) -> bool {

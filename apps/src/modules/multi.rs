@@ -4,10 +4,12 @@
 //! physics: MultiMaterial(materials: [
 //!     (name: "air", model: Gas(gamma: 1.4)),
 //!     (name: "water", model: Gas(gamma: 4.4, p_inf: 6e8)),
+//!     (name: "flyer", model: Solid(material: "aluminum")),
 //! ])
 //! ```
 //!
-//! Materials in the deck's order (the `material` plot field numbers them so). A
+//! A solid names a material of the library (a file, or inline); states name the
+//! material by the deck's `name`. Materials in the deck's order (the `material` plot field numbers them so). A
 //! `Regions` initial condition places them: each material is where the regions of its
 //! states paint it (later regions on top, the background where none does), its level
 //! set the signed distance to that set.
@@ -15,8 +17,9 @@
 //! Comparisons are written `!(x > 0.0)` on purpose: they also refuse NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::solid::{pressure_at_temperature, validate_material, validate_solid_state, MaterialDeck};
 use super::{primitive, Converter, Module, ModuleDeck, VOID};
-use crate::deck::{PhaseDeck, StateDeck, TimedState};
+use crate::deck::{MaterialEntry, PhaseDeck, PhysicsDeck, StateDeck, TimedState};
 use crate::problems::InitialState;
 use crate::shapes::Shape;
 use crate::validate::{refuse, Refusal};
@@ -24,8 +27,10 @@ use amr::boundary::BoundaryCondition;
 use amr::physics::PhysicsModule;
 use physics::euler::eos::StiffenedGas;
 use physics::euler::Primitive;
-use physics::multi::phase::{GasPhase, Phase};
+use physics::materials::Material;
+use physics::multi::phase::{GasPhase, Phase, SolidPhase};
 use physics::multi::MultiMaterial;
+use physics::solid::Solid;
 use std::sync::Arc;
 
 /// What a level set holds where its material fills the whole domain or none of it:
@@ -34,7 +39,7 @@ const FAR: f64 = 1e30;
 
 /// The deck's `MultiMaterial` section.
 pub struct MultiDeck<'a> {
-    pub materials: &'a [crate::deck::MaterialEntry],
+    pub materials: &'a [MaterialEntry],
     pub void_pressure: f64,
 }
 
@@ -44,7 +49,49 @@ impl MultiDeck<'_> {
     }
 }
 
+/// The loaded material of a solid entry (validation refuses one still naming a file).
+fn loaded_material(material: &MaterialDeck) -> Option<&Material> {
+    match material {
+        MaterialDeck::Inline(m) => Some(m),
+        MaterialDeck::File(_) => None,
+    }
+}
+
 impl ModuleDeck for MultiDeck<'_> {
+    /// Each solid's material file replaced by the material it holds; the error names
+    /// the entry and the file's problem.
+    fn loaded(&self) -> Result<Option<PhysicsDeck>, Refusal> {
+        if !self.materials.iter().any(|m| {
+            matches!(
+                m.model,
+                PhaseDeck::Solid {
+                    material: MaterialDeck::File(_)
+                }
+            )
+        }) {
+            return Ok(None);
+        }
+        let mut materials = self.materials.to_vec();
+        for (n, entry) in materials.iter_mut().enumerate() {
+            if let PhaseDeck::Solid {
+                material: MaterialDeck::File(name),
+            } = &entry.model
+            {
+                let material = crate::materials_cli::find_material(name).map_err(|reason| Refusal {
+                    field: format!("physics.materials.{n}.model.material"),
+                    reason,
+                })?;
+                entry.model = PhaseDeck::Solid {
+                    material: MaterialDeck::Inline(Box::new(material)),
+                };
+            }
+        }
+        Ok(Some(PhysicsDeck::MultiMaterial {
+            materials,
+            void_pressure: self.void_pressure,
+        }))
+    }
+
     fn validate(&self) -> Result<(), Refusal> {
         if self.materials.is_empty() {
             return refuse("physics.materials", "lists no material");
@@ -64,6 +111,10 @@ impl ModuleDeck for MultiDeck<'_> {
                 &PhaseDeck::Gas { gamma, p_inf } => {
                     super::euler::validate_gas(&StiffenedGas { gamma, p_inf }, &format!("{field}.model"))?
                 }
+                PhaseDeck::Solid { material } => match loaded_material(material) {
+                    Some(material) => validate_material(material, &format!("{field}.model.material"))?,
+                    None => return refuse(format!("{field}.model.material"), "has not been loaded"),
+                },
             }
         }
         if !self.void_pressure.is_finite() {
@@ -80,8 +131,14 @@ impl ModuleDeck for MultiDeck<'_> {
                 format!("`{}` is not among physics.materials {known:?}", s.material),
             );
         };
-        let PhaseDeck::Gas { gamma, p_inf } = self.materials[m].model;
-        super::euler::validate_gas_state(&StiffenedGas { gamma, p_inf }, s, field)
+        match &self.materials[m].model {
+            &PhaseDeck::Gas { gamma, p_inf } => {
+                super::euler::validate_gas_state(&StiffenedGas { gamma, p_inf }, s, field)
+            }
+            PhaseDeck::Solid { material } => {
+                validate_solid_state(loaded_material(material).expect("validated: loaded"), s, field)
+            }
+        }
     }
 
     fn material_names(&self) -> Option<Vec<String>> {
@@ -108,23 +165,37 @@ impl ModuleDeck for MultiDeck<'_> {
         let phases: Vec<Arc<dyn Phase>> = self
             .materials
             .iter()
-            .map(|m| match m.model {
-                PhaseDeck::Gas { gamma, p_inf } => {
+            .map(|m| match &m.model {
+                &PhaseDeck::Gas { gamma, p_inf } => {
                     Arc::new(GasPhase::new(&m.name, StiffenedGas { gamma, p_inf }, dim)) as Arc<dyn Phase>
+                }
+                PhaseDeck::Solid { material } => {
+                    let material = loaded_material(material).expect("validated: loaded").clone();
+                    Arc::new(SolidPhase::new(&m.name, Solid::new(dim, material))) as Arc<dyn Phase>
                 }
             })
             .collect();
         Box::new(MultiModule {
             multi: MultiMaterial::new(dim, phases, self.void_pressure),
             names: self.materials.iter().map(|m| m.name.clone()).collect(),
+            solids: self
+                .materials
+                .iter()
+                .map(|m| match &m.model {
+                    PhaseDeck::Solid { material } => loaded_material(material).cloned(),
+                    PhaseDeck::Gas { .. } => None,
+                })
+                .collect(),
         })
     }
 }
 
-/// The module with the names of its materials, by which states name them.
+/// The module with the names of its materials, by which states name them, and the
+/// library material of each solid (for states given by temperature).
 struct MultiModule {
     multi: MultiMaterial,
     names: Vec<String>,
+    solids: Vec<Option<Material>>,
 }
 
 impl MultiModule {
@@ -142,7 +213,7 @@ fn assemble(phases: &[Arc<dyn Phase>], w: &[Primitive], distance: &[f64]) -> Vec
     let mut u = Vec::new();
     for (phase, w) in phases.iter().zip(w) {
         let mut own = vec![0.0; phase.solver().components().len()];
-        phase.conserved(w, &mut own);
+        phase.initial(w, &mut own);
         u.extend(own);
     }
     u.extend_from_slice(distance);
@@ -163,6 +234,12 @@ impl Module for MultiModule {
             let distance: Vec<f64> = (0..phases.len()).map(|k| if k == m { -FAR } else { FAR }).collect();
             assemble(&phases, &vec![*w; phases.len()], &distance)
         })
+    }
+
+    fn pressure_at_temperature(&self, material: &str, rho: f64, temperature: f64) -> Option<f64> {
+        self.solids[self.index(material)]
+            .as_ref()
+            .map(|m| pressure_at_temperature(m, rho, temperature))
     }
 
     fn inflow(&self, _points: &[TimedState]) -> BoundaryCondition {

@@ -109,10 +109,7 @@ impl ModuleDeck for SolidDeck<'_> {
             MaterialDeck::Inline(m) => m,
             MaterialDeck::File(name) => return refuse("physics.material", format!("`{name}` has not been loaded")),
         };
-        m.validate().map_err(|e| Refusal {
-            field: format!("physics.material.{}", e.field),
-            reason: e.reason,
-        })?;
+        validate_material(m, "physics.material")?;
         if let Some(cv) = self.specific_heat {
             cv.validate().map_err(|e| Refusal {
                 field: format!("physics.specific_heat.{}", e.field),
@@ -148,26 +145,7 @@ impl ModuleDeck for SolidDeck<'_> {
                 ),
             );
         }
-        // The state must be one the solver can start from: a finite energy and a
-        // positive squared longitudinal sound speed.
-        let (pressure, what, value) = match (s.pressure, s.temperature) {
-            (Some(p), _) => (p, "pressure", p),
-            (None, Some(t)) => (pressure_at_temperature(m, s.density, t), "temperature", t),
-            (None, None) => return refuse(format!("{field}.pressure"), "is missing"),
-        };
-        let e = m.eos.energy(s.density, pressure);
-        let c2 = m.eos.sound_speed_squared(s.density, e);
-        let g = m.strength.as_ref().map_or(0.0, |st| st.shear_modulus_at(pressure));
-        if !(pressure.is_finite() && e.is_finite() && c2 + 4.0 * g / (3.0 * s.density) > 0.0) {
-            return refuse(
-                format!("{field}.{what}"),
-                format!(
-                    "is {value}; `{}` has no sound speed at this density and {what} (tension beyond its limit)",
-                    m.name
-                ),
-            );
-        }
-        Ok(())
+        validate_solid_state(m, s, field)
     }
 
     fn build(&self, dim: usize) -> Box<dyn Module> {
@@ -184,9 +162,41 @@ impl ModuleDeck for SolidDeck<'_> {
     }
 }
 
+/// Refuses a state of solid material `m` (`field` is its path) the solver cannot start
+/// from: one without a pressure or temperature, or with no finite energy and positive
+/// squared longitudinal sound speed (tension beyond what the EOS sustains).
+pub fn validate_solid_state(m: &Material, s: &StateDeck, field: &str) -> Result<(), Refusal> {
+    let (pressure, what, value) = match (s.pressure, s.temperature) {
+        (Some(p), _) => (p, "pressure", p),
+        (None, Some(t)) => (pressure_at_temperature(m, s.density, t), "temperature", t),
+        (None, None) => return refuse(format!("{field}.pressure"), "is missing"),
+    };
+    let e = m.eos.energy(s.density, pressure);
+    let c2 = m.eos.sound_speed_squared(s.density, e);
+    let g = m.strength.as_ref().map_or(0.0, |st| st.shear_modulus_at(pressure));
+    if !(pressure.is_finite() && e.is_finite() && c2 + 4.0 * g / (3.0 * s.density) > 0.0) {
+        return refuse(
+            format!("{field}.{what}"),
+            format!(
+                "is {value}; `{}` has no sound speed at this density and {what} (tension beyond its limit)",
+                m.name
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// Refuses a material's parameters (`field` is its path): the library's checks.
+pub fn validate_material(m: &Material, field: &str) -> Result<(), Refusal> {
+    m.validate().map_err(|e| Refusal {
+        field: format!("{field}.{}", e.field),
+        reason: e.reason,
+    })
+}
+
 /// The pressure of `m` at density `rho` and temperature `t` with no athermal elastic
 /// or plastic energy (the caloric EOS, then the EOS).
-fn pressure_at_temperature(m: &Material, rho: f64, t: f64) -> f64 {
+pub fn pressure_at_temperature(m: &Material, rho: f64, t: f64) -> f64 {
     m.eos.pressure(rho, m.energy_at_temperature(rho, t, 0.0))
 }
 

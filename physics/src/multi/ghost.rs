@@ -23,35 +23,13 @@
 
 use super::cells::{grown, Cells};
 use super::levelset::normal;
+use super::phase::{tangential, tangential_traction, PhaseState};
 use super::riemann::{against_pressure, solve};
 use super::{MultiMaterial, ACTIVE_CELLS, MAX_COMPONENTS};
-use crate::euler::Primitive;
+use crate::materials::strength::SymTensor;
 use amr::geometry::IndexBox;
 use amr::patch::Patch;
 use amr::physics::{PatchGeometry, PhysicsModule};
-
-/// The weighted mean of primitive states.
-fn mean(states: impl Iterator<Item = (f64, Primitive)>) -> Option<Primitive> {
-    let mut sum = Primitive {
-        rho: 0.0,
-        velocity: [0.0; 3],
-        p: 0.0,
-    };
-    let mut total = 0.0;
-    for (w, s) in states {
-        total += w;
-        sum.rho += w * s.rho;
-        sum.p += w * s.p;
-        for d in 0..3 {
-            sum.velocity[d] += w * s.velocity[d];
-        }
-    }
-    (total > 0.0).then(|| Primitive {
-        rho: sum.rho / total,
-        velocity: sum.velocity.map(|v| v / total),
-        p: sum.p / total,
-    })
-}
 
 /// Sets every material's ghost values on the valid cells of `state` (whose ghost
 /// cells hold the level's values): the pass after each step, reaching as far from the
@@ -116,7 +94,7 @@ fn own_stencil(module: &MultiMaterial, m: usize) -> i64 {
 fn store(
     module: &MultiMaterial,
     m: usize,
-    values: &[Option<Primitive>],
+    values: &[Option<PhaseState>],
     cells: &Cells,
     region: IndexBox,
     data: &mut [f64],
@@ -150,22 +128,22 @@ fn fill_material(
     geom: &PatchGeometry,
     reach: i64,
     steps: i64,
-) -> Vec<Option<Primitive>> {
+) -> Vec<Option<PhaseState>> {
     let dim = module.dim;
     let phase = &*module.phases[m];
     let data = state.data.as_slice().expect("patch data is contiguous");
     let phi = &data[module.levelset(m) * cells.len..(module.levelset(m) + 1) * cells.len];
-    let primitive_of = |k: usize, o: usize| {
+    let state_of = |k: usize, o: usize| {
         let n = module.phases[k].solver().components().len();
         let mut u = [0.0; MAX_COMPONENTS];
         module.read_material(data, cells.len, k, o, &mut u[..n]);
-        module.phases[k].primitive(&u[..n])
+        module.phases[k].state(&u[..n])
     };
     // The extension runs where m's ghost values can matter before the next pass
     // reaches further: within the band a material is active in.
     let band = ACTIVE_CELLS * geom.dx[..dim].iter().copied().fold(f64::INFINITY, f64::min);
     let mine = m as i32;
-    let mut ghost: Vec<Option<Primitive>> = vec![None; cells.len];
+    let mut ghost: Vec<Option<PhaseState>> = vec![None; cells.len];
     let mut fixed = vec![false; cells.len];
 
     // Star states on the cells beside m.
@@ -188,33 +166,14 @@ fn fill_material(
             })
             .collect();
         let weighted = inside.iter().any(|(w, _)| *w > 0.0);
-        let w_m = mean(
+        let w_m = PhaseState::mean(
             inside
                 .iter()
-                .map(|&(w, y)| (if weighted { w } else { 1.0 }, primitive_of(m, y))),
+                .map(|&(w, y)| (if weighted { w } else { 1.0 }, state_of(m, y))),
         )
         .expect("at least one neighbour inside m");
-        let un_m: f64 = (0..dim).map(|d| w_m.velocity[d] * n[d]).sum();
-        let side_m = phase.side(&w_m);
-        let contact = (material[o] >= 0).then(|| {
-            let k = material[o] as usize;
-            let w_o = primitive_of(k, o);
-            let un_o: f64 = (0..dim).map(|d| w_o.velocity[d] * n[d]).sum();
-            solve(&side_m, un_m, &module.phases[k].side(&w_o), un_o)
-        });
-        let (p, un, rho) = match contact {
-            Some(star) if star.p >= module.void_pressure => (star.p, star.u, star.rho_left),
-            _ => {
-                let (un, rho) = against_pressure(&side_m, un_m, module.void_pressure);
-                (module.void_pressure, un, rho)
-            }
-        };
-        let mut velocity = w_m.velocity;
-        for d in 0..dim {
-            velocity[d] += (un - un_m) * n[d];
-        }
-        let star = Primitive { rho, velocity, p };
-        if phase.admissible(&star) {
+        let other = (material[o] >= 0).then(|| (material[o] as usize, state_of(material[o] as usize, o)));
+        if let Some(star) = star_state(module, m, &w_m, other, n) {
             ghost[o] = Some(star);
             fixed[o] = true;
         }
@@ -233,14 +192,97 @@ fn fill_material(
                 .filter_map(|y| {
                     let closer = phi[o] - phi[y];
                     (closer > 0.0 && material[y] != mine).then(|| {
-                        let value = previous[y].unwrap_or_else(|| primitive_of(m, y));
+                        let value = previous[y].unwrap_or_else(|| state_of(m, y));
                         (closer, value)
                     })
                 });
-            if let Some(w) = mean(upwind).filter(|w| phase.admissible(w)) {
+            if let Some(w) = PhaseState::mean(upwind).filter(|w| phase.admissible(w)) {
                 ghost[o] = Some(w);
             }
         }
     }
     ghost
+}
+
+/// Material m's star state at an interface of unit normal `n` (out of m), from its
+/// state `w_m` beside the interface and the state `other` of the material across it
+/// (`None`: void), if it is one m can hold.
+///
+/// Normal: the interface Riemann problem in the normal stress (written as a pressure,
+/// `P = p - S_nn`) and the normal velocity; its star values replace m's, the density
+/// is the one m's wave leaves, `S_nn` is kept. Below the void's pressure the
+/// materials separate, and m's star state is the release to it.
+///
+/// Tangential, for a solid (shear impedance `Z = rho c_s` > 0): the linear shear-wave
+/// problem, whose invariants `tau - Z v` (from m) and `tau + Z v` (from across) meet
+/// at the star tangential velocity and traction
+///
+/// ```text
+///     v* = (tau_o - tau_m + Z_m v_m + Z_o v_o) / (Z_m + Z_o),   tau* = tau_m + Z_m (v* - v_m),
+/// ```
+///
+/// with `tau` the tangential part of `S . n`: materials in contact stick; a fluid or
+/// void across (`Z_o = 0`, `tau_o = 0`) leaves the solid's surface free of shear
+/// traction. The deviatoric stress takes the traction change as `dtau n + n dtau`
+/// (traceless, `n . S . n` unchanged). A fluid's tangential velocity is its own.
+fn star_state(
+    module: &MultiMaterial,
+    m: usize,
+    w_m: &PhaseState,
+    other: Option<(usize, PhaseState)>,
+    n: [f64; 3],
+) -> Option<PhaseState> {
+    let phase = &*module.phases[m];
+    let dot = |a: [f64; 3]| -> f64 { (0..3).map(|d| a[d] * n[d]).sum() };
+    let un_m = dot(w_m.velocity);
+    let side_m = phase.side(w_m, n);
+    let contact = other.and_then(|(k, w_o)| {
+        let side_o = module.phases[k].side(&w_o, n);
+        solve(&side_m, un_m, &side_o, dot(w_o.velocity), module.void_pressure).map(|star| (star, k, w_o))
+    });
+    let (big_p, un, rho) = match &contact {
+        Some((star, _, _)) => (star.p, star.u, star.rho_left),
+        None => {
+            let (un, rho) = against_pressure(&side_m, un_m, module.void_pressure);
+            (module.void_pressure, un, rho)
+        }
+    };
+    let mut velocity = w_m.velocity;
+    for d in 0..3 {
+        velocity[d] += (un - un_m) * n[d];
+    }
+    let mut stress = w_m.stress;
+    let z_m = phase.shear_impedance(w_m);
+    if z_m > 0.0 {
+        let (tau_m, v_m) = (tangential_traction(&w_m.stress, n), tangential(w_m.velocity, n));
+        let (tau_o, v_o, z_o) = match &contact {
+            Some((_, k, w_o)) => (
+                tangential_traction(&w_o.stress, n),
+                tangential(w_o.velocity, n),
+                module.phases[*k].shear_impedance(w_o),
+            ),
+            None => ([0.0; 3], [0.0; 3], 0.0),
+        };
+        let mut dtau = [0.0; 3];
+        for d in 0..3 {
+            let v_star = (tau_o[d] - tau_m[d] + z_m * v_m[d] + z_o * v_o[d]) / (z_m + z_o);
+            velocity[d] += v_star - v_m[d];
+            dtau[d] = z_m * (v_star - v_m[d]);
+        }
+        let mut change = [[0.0; 3]; 3];
+        for (i, row) in change.iter_mut().enumerate() {
+            for (j, c) in row.iter_mut().enumerate() {
+                *c = dtau[i] * n[j] + n[i] * dtau[j];
+            }
+        }
+        stress = stress + SymTensor::from_matrix(&change);
+    }
+    let star = PhaseState {
+        rho,
+        velocity,
+        p: big_p + super::phase::normal_stress(&stress, n),
+        stress,
+        extra: w_m.extra,
+    };
+    phase.admissible(&star).then_some(star)
 }

@@ -4,10 +4,12 @@
 //! Every cell stores every material's state and every material's level set. Material
 //! m is present where its level set is negative (never two at once, [`levelset`]);
 //! where none is, there is void. Each material's own solver (the Euler module for a
-//! gas, [`phase`]) advances its state on every cell of a patch that m reaches: inside m
-//! its real state, outside it ghost values, which the ghost-fluid pass ([`ghost`]) sets
-//! after every step from the Riemann problem across the interface ([`riemann`]), so the
-//! solver sees the interface condition through its stencil. The level sets move with
+//! gas, the solid module for a solid of the material library, [`phase`]) advances its
+//! state on every cell of a patch that m reaches: inside m its real state, outside it
+//! ghost values, which the ghost-fluid pass ([`ghost`]) sets from the Riemann problem
+//! across the interface ([`riemann`]; a solid's side in [`solid_side`]: normal stress
+//! and velocity, and for a solid the tangential traction and velocity), so the solver
+//! sees the interface condition through its stencil. The level sets move with
 //! their material's velocity (which the ghost values carry on across the interface),
 //! by fifth-order WENO in the framework's SSP-RK3 steps; after each step they are
 //! reinitialised to signed distances and then the ghost values are set, each a level
@@ -24,6 +26,7 @@ pub mod ghost;
 pub mod levelset;
 pub mod phase;
 pub mod riemann;
+pub mod solid_side;
 
 use amr::component::{ComponentInfo, Interpolation, Reflux};
 use amr::geometry::IndexBox;
@@ -371,7 +374,7 @@ impl PhysicsModule for MultiMaterial {
                 .expect("contiguous");
             u.clear();
             u.extend((0..self.phases[source].solver().components().len()).map(|c| own[c * cells.len + o]));
-            let w = self.phases[source].primitive(&u);
+            let w = self.phases[source].state(&u);
             for (v, w) in velocity.iter_mut().zip(w.velocity) {
                 v[o] = w;
             }
@@ -394,7 +397,7 @@ impl PhysicsModule for MultiMaterial {
         for m in 0..self.phases.len() {
             let phase = &*self.phases[m];
             self.for_checked_cells(state, geom, m, |_, u| {
-                let w = phase.primitive(u);
+                let w = phase.state(u);
                 let c = phase.sound_speed(&w);
                 let r: f64 = (0..self.dim).map(|d| (w.velocity[d].abs() + c) / geom.dx[d]).sum();
                 rate = rate.max(r);
@@ -430,7 +433,7 @@ impl PhysicsModule for MultiMaterial {
                         "not a finite number",
                     ));
                 }
-                let w = phase.primitive(&u);
+                let w = phase.state(&u);
                 if w.rho.is_nan() || w.rho <= 0.0 {
                     return Err(BadCell::new(
                         p,
@@ -444,7 +447,7 @@ impl PhysicsModule for MultiMaterial {
                         p,
                         &format!("{}.pressure", phase.name()),
                         w.p,
-                        "below the material's tension limit (p + p_inf <= 0)",
+                        "beyond the material's tension limit (no real sound speed)",
                     ));
                 }
             }
@@ -540,11 +543,13 @@ impl PhysicsModule for MultiMaterial {
         }
     }
 
-    /// The mass of each material (`mass_<material>`, where it is present) and the total
-    /// energy of the materials present.
+    /// The mass of each material (`mass_<material>`, where it is present), the total
+    /// energy and the momentum (`momentum_x`, ...) of the materials present: every
+    /// material's state starts with density and the momenta.
     fn totals(&self) -> Vec<String> {
         let mut names: Vec<String> = self.phases.iter().map(|p| format!("mass_{}", p.name())).collect();
         names.push("total_energy".into());
+        names.extend(["x", "y", "z"].iter().take(self.dim).map(|a| format!("momentum_{a}")));
         names
     }
 
@@ -554,8 +559,10 @@ impl PhysicsModule for MultiMaterial {
         if let Some(m) = present {
             let n = self.phases[m].solver().components().len();
             let u: Vec<f64> = (0..n).map(|c| state.get(self.offsets[m] + c, cell)).collect();
+            let nm = self.phases.len();
             out[m] = u[0];
-            out[self.phases.len()] = self.phases[m].total_energy(&u);
+            out[nm] = self.phases[m].total_energy(&u);
+            out[nm + 1..nm + 1 + self.dim].copy_from_slice(&u[1..=self.dim]);
         }
     }
 

@@ -20,6 +20,7 @@
 //! ghost-fluid run inherit. Against void the star pressure is the void's, and only the
 //! material's own wave remains.
 
+use super::solid_side::SolidSide;
 use crate::euler::eos::StiffenedGas;
 
 /// One side of an interface Riemann problem, as its waves see it.
@@ -29,6 +30,9 @@ pub trait WaveCurve {
     /// The lowest star pressure the side admits (exclusive): -p_inf for a stiffened
     /// gas, where its sound speed vanishes.
     fn lowest_pressure(&self) -> f64;
+    /// A pressure scale of the side (rho c^2): the least bracket the star pressure is
+    /// searched in.
+    fn stiffness(&self) -> f64;
     /// Toro's f_K(p) and its derivative df/dp.
     fn jump(&self, p: f64) -> (f64, f64);
     /// The density behind the side's wave at star pressure `p`.
@@ -50,6 +54,10 @@ impl WaveCurve for GasSide {
 
     fn lowest_pressure(&self) -> f64 {
         -self.gas.p_inf
+    }
+
+    fn stiffness(&self) -> f64 {
+        self.gas.gamma * (self.p + self.gas.p_inf)
     }
 
     /// Toro, "Riemann Solvers and Numerical Methods for Fluid Dynamics", 3rd ed., eqs.
@@ -86,6 +94,40 @@ impl WaveCurve for GasSide {
     }
 }
 
+/// Either kind of side, so that the ghost-fluid pass pairs any two materials.
+#[derive(Clone, Copy, Debug)]
+pub enum Side<'a> {
+    Gas(GasSide),
+    Solid(SolidSide<'a>),
+}
+
+macro_rules! either {
+    ($self:ident, $s:ident => $body:expr) => {
+        match $self {
+            Side::Gas($s) => $body,
+            Side::Solid($s) => $body,
+        }
+    };
+}
+
+impl WaveCurve for Side<'_> {
+    fn pressure(&self) -> f64 {
+        either!(self, s => s.pressure())
+    }
+    fn lowest_pressure(&self) -> f64 {
+        either!(self, s => s.lowest_pressure())
+    }
+    fn stiffness(&self) -> f64 {
+        either!(self, s => s.stiffness())
+    }
+    fn jump(&self, p: f64) -> (f64, f64) {
+        either!(self, s => s.jump(p))
+    }
+    fn density_behind(&self, p: f64) -> f64 {
+        either!(self, s => s.density_behind(p))
+    }
+}
+
 /// The solution at the interface: star pressure, normal velocity, and the density
 /// behind each side's wave.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,19 +139,20 @@ pub struct Star {
 }
 
 /// The interface state of `left` (normal velocity `u_left`) meeting `right` (normal
-/// velocity `u_right`), the normal pointing from left to right. Where the two sides
-/// pull apart faster than their rarefactions can follow (cavitation), the star
-/// pressure is the lowest the sides admit and the caller separates them.
-pub fn solve(left: &impl WaveCurve, u_left: f64, right: &impl WaveCurve, u_right: f64) -> Star {
+/// velocity `u_right`), the normal pointing from left to right, if they stay in
+/// contact: `None` where the star pressure would be at or below `floor` (the void's
+/// pressure, or the lowest pressure a side admits if that is higher), so that the
+/// two sides pull apart and the caller separates them.
+pub fn solve(left: &impl WaveCurve, u_left: f64, right: &impl WaveCurve, u_right: f64, floor: f64) -> Option<Star> {
     if u_left == u_right && left.pressure() == right.pressure() {
         // Nothing to resolve: an interface in equilibrium stays in it exactly.
         let p = left.pressure();
-        return Star {
+        return (p > floor).then(|| Star {
             p,
             u: u_left,
             rho_left: left.density_behind(p),
             rho_right: right.density_behind(p),
-        };
+        });
     }
     let du = u_right - u_left;
     let g = |p: f64| {
@@ -117,11 +160,13 @@ pub fn solve(left: &impl WaveCurve, u_left: f64, right: &impl WaveCurve, u_right
         let (fr, dr) = right.jump(p);
         (fl + fr + du, dl + dr)
     };
-    let floor = left.lowest_pressure().max(right.lowest_pressure());
-    let scale = (left.pressure() - floor).max(right.pressure() - floor);
+    let floor = floor.max(left.lowest_pressure()).max(right.lowest_pressure());
+    let scale = (left.pressure() - floor)
+        .max(right.pressure() - floor)
+        .max(1e-3 * left.stiffness().min(right.stiffness()));
     let mut lo = floor + 1e-14 * scale;
     if g(lo).0 >= 0.0 {
-        return star(left, u_left, right, u_right, lo);
+        return None;
     }
     // g grows without bound: double the distance above the floor until it is positive.
     let mut hi = floor + scale;
@@ -149,7 +194,7 @@ pub fn solve(left: &impl WaveCurve, u_left: f64, right: &impl WaveCurve, u_right
             break;
         }
     }
-    star(left, u_left, right, u_right, p)
+    Some(star(left, u_left, right, u_right, p))
 }
 
 fn star(left: &impl WaveCurve, u_left: f64, right: &impl WaveCurve, u_right: f64, p: f64) -> Star {
@@ -234,7 +279,7 @@ mod tests {
             ),
         ];
         for (l, ul, r, ur, p, u, rl, rr) in cases {
-            let s = solve(&l, ul, &r, ur);
+            let s = solve(&l, ul, &r, ur, f64::NEG_INFINITY).expect("in contact");
             assert!(close(s.p, p, 5e-6), "p* {} vs {p}", s.p);
             assert!(close(s.u, u, 5e-5), "u* {} vs {u}", s.u);
             assert!(close(s.rho_left, rl, 5e-6), "rho*L {} vs {rl}", s.rho_left);
@@ -246,10 +291,10 @@ mod tests {
     #[test]
     fn trivial_and_symmetric_problems() {
         let water = gas(1.0, 1.0, 7.0, 3000.0);
-        let s = solve(&water, 3.0, &water, 3.0);
+        let s = solve(&water, 3.0, &water, 3.0, f64::NEG_INFINITY).unwrap();
         // The pressure converges relative to p + p_inf.
         assert!(close(s.p + 3000.0, 3001.0, 1e-13) && close(s.u, 3.0, 1e-12), "{s:?}");
-        let s = solve(&water, 5.0, &water, -5.0);
+        let s = solve(&water, 5.0, &water, -5.0, f64::NEG_INFINITY).unwrap();
         assert!(s.u.abs() < 1e-9 && s.p > 1.0);
     }
 

@@ -1,0 +1,328 @@
+//! Flyer-plate impact with solids in the multi-material module (issue #14): plates of
+//! the material library meeting across sharp interfaces, free surfaces into void.
+//!
+//! - `flyer_al_al_1d.ron`: Wilkins's aluminium plates at 800 m/s, the elastic and
+//!   plastic states between them against Wilkins's (verification.md), then the
+//!   releases from both free surfaces and the plates parting.
+//! - `flyer_estane_1d.ron`: the paper's aluminium flyer at 3000 m/s on Estane: the
+//!   interface at the impedance match of `amr impact`, the flyer's release arriving
+//!   when the characteristic analysis says, contact through 30 ns, the binder's free
+//!   surface.
+
+use amr::plotfile::read_plotfile;
+use apps::postprocess::lineout_cells;
+use physics::materials::eos::Eos;
+use physics::materials::{hugoniot_state, impedance_match, load_material};
+use physics::solid::Solid;
+use verification::harness::{composite_field_1d, crossing, input, mean_over, run, Ran};
+
+/// The fields of a 1-D multi-material run on its composite grid, cell by cell.
+struct Profile {
+    time: f64,
+    /// `(x_lo, x_hi)` of each cell.
+    cells: Vec<(f64, f64)>,
+    material: Vec<f64>,
+    velocity: Vec<f64>,
+    /// The total stress sigma_xx (`stress_xx`: -p + S_xx).
+    sigma: Vec<f64>,
+    pressure: Vec<f64>,
+    density: Vec<f64>,
+}
+
+const FIELDS: [&str; 5] = ["material", "x_velocity", "stress_xx", "pressure", "density"];
+
+impl Profile {
+    fn from_columns(time: f64, cells: Vec<(f64, f64)>, mut columns: Vec<Vec<f64>>) -> Self {
+        let mut take = || columns.remove(0);
+        Profile {
+            time,
+            cells,
+            material: take(),
+            velocity: take(),
+            sigma: take(),
+            pressure: take(),
+            density: take(),
+        }
+    }
+
+    /// At the end of a run.
+    fn last(out: &Ran) -> Self {
+        let columns: Vec<Vec<(f64, f64, f64)>> = FIELDS.iter().map(|f| composite_field_1d(out, f)).collect();
+        let cells = columns[0].iter().map(|c| (c.0, c.1)).collect();
+        let values = columns.iter().map(|c| c.iter().map(|v| v.2).collect()).collect();
+        Profile::from_columns(out.summary.final_time, cells, values)
+    }
+
+    /// Every plotfile a run wrote, in time order.
+    fn series(out: &Ran) -> Vec<Self> {
+        let mut dirs: Vec<_> = std::fs::read_dir(&*out.dir)
+            .unwrap()
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("plt"))
+            .collect();
+        dirs.sort();
+        dirs.iter()
+            .map(|d| {
+                let pf = read_plotfile(d).unwrap();
+                let columns: Vec<Vec<(f64, f64, f64)>> =
+                    FIELDS.iter().map(|f| lineout_cells(&pf, f, 0, &[]).unwrap()).collect();
+                let cells = columns[0].iter().map(|c| (c.0 - 0.5 * c.1, c.0 + 0.5 * c.1)).collect();
+                let values = columns.iter().map(|c| c.iter().map(|v| v.2).collect()).collect();
+                Profile::from_columns(pf.time, cells, values)
+            })
+            .collect()
+    }
+
+    fn profile(&self, values: &[f64]) -> Vec<(f64, f64, f64)> {
+        self.cells.iter().zip(values).map(|(c, v)| (c.0, c.1, *v)).collect()
+    }
+
+    fn dx(&self) -> f64 {
+        self.cells[0].1 - self.cells[0].0
+    }
+
+    /// The cell of material `a` whose right neighbour is material `b` (-1: void).
+    fn interface(&self, a: f64, b: f64) -> Option<usize> {
+        (0..self.material.len() - 1).find(|&i| self.material[i] == a && self.material[i + 1] == b)
+    }
+
+    /// The cells of material `m`.
+    fn of(&self, m: f64) -> impl Iterator<Item = usize> + '_ {
+        (0..self.material.len()).filter(move |&i| self.material[i] == m)
+    }
+}
+
+/// Values in scientific notation, for the measurements the tests print.
+fn sci(values: &[f64]) -> String {
+    let v: Vec<String> = values.iter().map(|v| format!("{v:.2e}")).collect();
+    v.join(", ")
+}
+
+fn relative(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+/// The last row of the run's totals against its first, by name.
+fn drift(out: &Ran, name: &str) -> f64 {
+    let totals = out
+        .summary
+        .totals
+        .as_ref()
+        .expect("a multi-material run reports totals");
+    let c = totals.names.iter().position(|n| n == name).expect("named total");
+    totals.relative_drift[c]
+}
+
+// Wilkins's states (verification.md): symmetric impact at 800 m/s, velocities of the
+// plastic state in the frame of the undisturbed plate.
+const PLASTIC_SPEED: f64 = 5908.5;
+const PLASTIC_U: f64 = 400.0;
+const PLASTIC_RHO: f64 = 2985.6;
+const PLASTIC_P: f64 = 6.436e9;
+const PLASTIC_SIGMA: f64 = -6.636e9;
+const ELASTIC_SPEED: f64 = 6490.0;
+const ELASTIC_U: f64 = 35.2;
+const ELASTIC_SIGMA: f64 = -0.636e9;
+
+/// At 0.5 us, before any release: the plastic state on both sides of the interface,
+/// the precursor ahead of the target's plastic shock, both fronts where Wilkins's
+/// speeds put them.
+#[test]
+fn flyer_al_al_1d_states_between_the_plates() {
+    let t = 0.5e-6;
+    let out = run(
+        "verification/flyer_al_al_1d.ron",
+        "flyer_al_al_states",
+        &[format!("time.final_time={t}")],
+    );
+    let s = Profile::last(&out);
+    let dx = s.dx();
+    let x_impact = 0.006;
+    let interface = x_impact + PLASTIC_U * t;
+    let target_shock = x_impact + PLASTIC_SPEED * t;
+    let flyer_shock = x_impact + (800.0 - PLASTIC_SPEED) * t;
+    let precursor = x_impact + ELASTIC_SPEED * t;
+    let margin = 3.0 * dx;
+    let mut worst: f64 = 0.0;
+    for (what, a, b) in [
+        ("flyer", flyer_shock + margin, interface - margin),
+        ("target", interface + margin, target_shock - margin),
+    ] {
+        let mean = |v: &[f64]| mean_over(&s.profile(v), a, b, 20);
+        let errors = [
+            relative(mean(&s.velocity), PLASTIC_U),
+            relative(mean(&s.density), PLASTIC_RHO),
+            relative(mean(&s.pressure), PLASTIC_P),
+            relative(mean(&s.sigma), PLASTIC_SIGMA),
+        ];
+        eprintln!(
+            "{what} plastic state: relative errors u, rho, p, sigma_xx {}",
+            sci(&errors)
+        );
+        worst = errors.iter().fold(worst, |w, e| w.max(*e));
+    }
+    assert!(worst < 1e-3, "plastic state off by {worst:e}");
+    let precursor_window = |v: &[f64]| mean_over(&s.profile(v), target_shock + margin, precursor - margin, 5);
+    let (u, sigma) = (precursor_window(&s.velocity), precursor_window(&s.sigma));
+    eprintln!("precursor: u {u:.3} (Wilkins {ELASTIC_U}), sigma_xx {sigma:.4e} (Wilkins {ELASTIC_SIGMA:e})");
+    assert!(relative(u, ELASTIC_U) < 0.02 && relative(sigma, ELASTIC_SIGMA) < 0.02);
+    let u_profile = s.profile(&s.velocity);
+    let plastic_front = crossing(&u_profile, 0.5 * (PLASTIC_U + ELASTIC_U), interface, 0.016);
+    let elastic_front = crossing(&u_profile, 0.5 * ELASTIC_U, target_shock, 0.016);
+    let flyer_precursor = x_impact + (800.0 - ELASTIC_SPEED) * t;
+    let flyer_front = crossing(
+        &u_profile,
+        800.0 - 0.5 * (PLASTIC_U + ELASTIC_U),
+        flyer_precursor - margin,
+        interface,
+    );
+    let off = [
+        (plastic_front - target_shock) / dx,
+        (elastic_front - precursor) / dx,
+        (flyer_front - flyer_shock) / dx,
+    ];
+    eprintln!("fronts from Wilkins's (cells): target plastic, precursor, flyer plastic {off:.2?}");
+    assert!(off.iter().all(|o| o.abs() < 2.0));
+    let interface_at = s.interface(0.0, 1.0).expect("flyer and target in contact");
+    let placed = (s.cells[interface_at].1 - interface) / dx;
+    eprintln!("interface from x0 + 400 t: {placed:.2} cells");
+    assert!(placed.abs() < 1.0);
+}
+
+/// At 2.4 us (the end of the deck, before the flyer's release reaches the target's free
+/// surface, at about 3 us): the flyer has been released by its rear free surface and is free of
+/// stress, nearly at rest (the elastic-plastic release leaves it a few m/s); the plates
+/// hold no tension between them and part; the target's free surface has taken the
+/// pulse and moves at about twice the particle velocity. Masses, energy and momentum
+/// drift (the ghost-fluid method is not conservative) are bounded.
+#[test]
+fn flyer_al_al_1d_release_and_separation() {
+    let out = run("verification/flyer_al_al_1d.ron", "flyer_al_al_release", &[]);
+    let s = Profile::last(&out);
+    let flyer: Vec<usize> = s.of(0.0).collect();
+    let stress = flyer.iter().map(|&i| s.sigma[i].abs()).fold(0.0, f64::max);
+    let mass: f64 = flyer.iter().map(|&i| s.density[i]).sum();
+    let u_flyer = flyer.iter().map(|&i| s.density[i] * s.velocity[i]).sum::<f64>() / mass;
+    eprintln!("flyer at 2.4 us: largest |sigma_xx| {stress:.3e} Pa, mean velocity {u_flyer:.3} m/s");
+    assert!(
+        stress < 0.01 * PLASTIC_SIGMA.abs(),
+        "the released flyer still holds {stress:e} Pa"
+    );
+    assert!(u_flyer.abs() < 0.02 * 800.0);
+    let i = s
+        .interface(0.0, 1.0)
+        .expect("the plates touch (part by less than a cell)");
+    let (sigma_f, sigma_t) = (s.sigma[i], s.sigma[i + 1]);
+    let u_target = s.velocity[i + 1];
+    eprintln!(
+        "interface: sigma_xx {sigma_f:.3e} | {sigma_t:.3e} Pa, velocity {:.3} | {u_target:.3} m/s",
+        s.velocity[i]
+    );
+    assert!(sigma_f.abs().max(sigma_t.abs()) < 0.01 * PLASTIC_SIGMA.abs());
+    assert!(u_target >= u_flyer, "the plates must part, not pull on each other");
+    let rear = s.interface(1.0, -1.0).expect("the target's free surface");
+    let u_free = s.velocity[rear];
+    eprintln!("target free surface: {u_free:.2} m/s (twice the particle velocity: 800)");
+    assert!(relative(u_free, 2.0 * PLASTIC_U) < 0.02);
+    let drifts: Vec<f64> = ["mass_flyer", "mass_target", "total_energy", "momentum_x"]
+        .iter()
+        .map(|n| drift(&out, n))
+        .collect();
+    eprintln!(
+        "drift of mass_flyer, mass_target, total_energy, momentum_x: {}",
+        sci(&drifts)
+    );
+    assert!(drifts.iter().all(|d| *d < 0.01));
+}
+
+/// The impedance match and the flyer's release time of `flyer_estane_1d.ron` from the
+/// material library: the interface velocity of `amr impact`, and the time the
+/// release from the flyer's rear free surface reaches the interface. The shock
+/// crosses the flyer (thickness L) at Us relative to it, in t1 = L / Us; the release
+/// head then crosses the compressed flyer, L rho0 / rho1 thick, at the shocked
+/// aluminium's longitudinal sound speed relative to it.
+fn estane_impact() -> (f64, f64) {
+    let al = load_material(&input("materials/aluminum.ron")).unwrap();
+    let estane = load_material(&input("materials/estane.ron")).unwrap();
+    let matched = impedance_match(&al, &estane, 3000.0).unwrap();
+    let shocked = hugoniot_state(&al, 3000.0 - matched.interface_velocity).unwrap();
+    let length = 25e-6;
+    let t1 = length / shocked.shock_velocity;
+    let solid = Solid::new(1, al.clone());
+    let (cl2, _) = solid.longitudinal_sound_speed_sq(shocked.density, shocked.energy, shocked.pressure);
+    let compressed = length * al.eos.reference_density() / shocked.density;
+    (matched.interface_velocity, t1 + compressed / cl2.sqrt())
+}
+
+/// The paper's flyer: interface velocity, release arrival, contact, free surface.
+#[test]
+fn flyer_estane_1d_impedance_match_release_and_contact() {
+    let (matched, arrival) = estane_impact();
+    let out = run(
+        "verification/flyer_estane_1d.ron",
+        "flyer_estane",
+        &["output.plot_every_time=0.1e-9".into()],
+    );
+    let series = Profile::series(&out);
+    let interface_velocity = |s: &Profile| {
+        let i = s.interface(0.0, 1.0).expect("flyer and binder in contact");
+        0.5 * (s.velocity[i] + s.velocity[i + 1])
+    };
+    // Between 1 ns (the start-up of the impact spread over the first cells) and the
+    // release's arrival.
+    let plateau: Vec<f64> = series
+        .iter()
+        .filter(|s| s.time >= 1e-9 && s.time <= arrival - 0.5e-9)
+        .map(interface_velocity)
+        .collect();
+    let worst = plateau.iter().map(|u| relative(*u, matched)).fold(0.0, f64::max);
+    eprintln!(
+        "interface velocity before the release: {:.1}..{:.1} m/s, impedance match {matched:.1}, worst {worst:.2e}",
+        plateau.iter().copied().fold(f64::INFINITY, f64::min),
+        plateau.iter().copied().fold(0.0, f64::max)
+    );
+    assert!(worst < 0.01);
+    let mean = plateau.iter().sum::<f64>() / plateau.len() as f64;
+    let slowed = series
+        .iter()
+        .find(|s| s.time > 1e-9 && interface_velocity(s) < mean * 0.99)
+        .expect("the release reaches the interface")
+        .time;
+    eprintln!("release at the interface: {slowed:.3e} s (characteristics: {arrival:.3e} s)");
+    assert!((slowed - arrival).abs() < 0.25e-9);
+    // Contact: the interface is never void and stays compressive.
+    for s in series.iter().filter(|s| s.time >= 0.5e-9) {
+        let i = s
+            .interface(0.0, 1.0)
+            .unwrap_or_else(|| panic!("contact lost at {:e} s", s.time));
+        assert!(s.sigma[i + 1] < 0.0, "tension at the interface at {:e} s", s.time);
+    }
+    // The binder's free surface once the shock has reached it (after 16.5 ns): free of
+    // traction, and moving as the material beside it (its position against the
+    // integral of that velocity).
+    let late: Vec<&Profile> = series.iter().filter(|s| s.time >= 16.5e-9).collect();
+    let surface = |s: &Profile| {
+        let i = s.interface(1.0, -1.0).expect("binder rear surface");
+        (s.cells[i].1, s.velocity[i], s.sigma[i])
+    };
+    let traction = late.iter().map(|s| surface(s).2.abs()).fold(0.0, f64::max);
+    let moved = surface(late.last().unwrap()).0 - surface(late[0]).0;
+    let integral: f64 = late
+        .windows(2)
+        .map(|w| 0.5 * (surface(w[0]).1 + surface(w[1]).1) * (w[1].time - w[0].time))
+        .sum();
+    eprintln!(
+        "binder free surface: largest |sigma_xx| {traction:.3e} Pa; moved {moved:.4e} m, velocity integral {integral:.4e} m"
+    );
+    assert!(traction < 0.01 * 16e9);
+    assert!(relative(moved, integral) < 0.02);
+    let drifts: Vec<f64> = ["mass_flyer", "mass_binder", "total_energy", "momentum_x"]
+        .iter()
+        .map(|n| drift(&out, n))
+        .collect();
+    eprintln!(
+        "drift of mass_flyer, mass_binder, total_energy, momentum_x: {}",
+        sci(&drifts)
+    );
+    assert!(drifts.iter().all(|d| *d < 0.02));
+}
