@@ -326,3 +326,120 @@ fn flyer_estane_1d_impedance_match_release_and_contact() {
     );
     assert!(drifts.iter().all(|d| *d < 0.02));
 }
+
+/// `flyer_estane_1d.ron` laid along `axis` of a `dim`-D box four cells (two in 3-D)
+/// wide across, periodic there, with the flyer `gap` m short of the binder (its
+/// thickness kept), to time `t` at the fixed step `dt`.
+fn estane_deck(axis: usize, dim: usize, gap: f64, t: f64, dt: f64) -> String {
+    let across = if dim == 3 { 2 } else { 4 };
+    let mut cells = vec![across; dim];
+    cells[axis] = 880;
+    let mut hi = vec![across as f64 * 0.25e-6; dim];
+    hi[axis] = 220e-6;
+    let lo = vec![0.0; dim];
+    let names = ["x", "y", "z"];
+    let boundaries: Vec<String> = (0..dim)
+        .map(|d| {
+            let bc = if d == axis { "Outflow" } else { "Periodic" };
+            format!("{}: (lo: {bc}, hi: {bc})", names[d])
+        })
+        .collect();
+    let slab = |a: f64, b: f64| {
+        let (mut l, mut h) = (vec![-1.0; dim], vec![1.0; dim]);
+        l[axis] = a;
+        h[axis] = b;
+        format!("Box(lo: {l:?}, hi: {h:?})")
+    };
+    let velocity = |u: f64| {
+        let mut v = vec![0.0; dim];
+        v[axis] = u;
+        format!("{v:?}")
+    };
+    format!(
+        r#"(
+    geometry: (cells: {cells:?}, prob_lo: {lo:?}, prob_hi: {hi:?}),
+    boundaries: ({}),
+    amr: (max_grid_size: 64, blocking_factor: 2),
+    time: (final_time: {t:e}, cfl: 0.5, fixed_dt: {dt:e}),
+    physics: MultiMaterial(materials: [
+        (name: "flyer", model: Solid(material: "aluminum")),
+        (name: "binder", model: Solid(material: "estane")),
+    ]),
+    initial: Regions(
+        background: (material: "void", density: 0.0, velocity: {}, pressure: 0.0),
+        regions: [
+            (shape: {}, state: (material: "flyer", density: 2785.0, velocity: {}, pressure: 0.0)),
+            (shape: {}, state: (material: "binder", density: 1190.0, velocity: {}, pressure: 0.0)),
+        ],
+    ),
+    output: (plot_initial: false),
+)"#,
+        boundaries.join(", "),
+        velocity(0.0),
+        slab(5e-6 - gap, 30e-6 - gap),
+        velocity(3000.0),
+        slab(30e-6, 130e-6),
+        velocity(0.0),
+    )
+}
+
+/// The flyer deck along y in 2-D and along z in 3-D gives the 1-D run's velocity on
+/// every line along the axis (solids' normals, stresses and ghost values treat the axes
+/// alike; the reinitialisation's pseudo-step counts every axis, which leaves round-off
+/// differences).
+#[test]
+fn flyer_estane_along_y_and_z_equals_the_one_along_x() {
+    // A thin 3-D box is mostly ghost cells (the module's ghost width is 6): a shorter
+    // time there, past the impact's start-up and into the steady shocks.
+    let dt = 5e-12;
+    for (axis, dim, t) in [(1, 2, 1.5e-9), (2, 3, 0.3e-9)] {
+        let one = run_text_profile(&format!("flyer-axis-x-{dim}"), &estane_deck(0, 1, 0.0, t, dt));
+        let out = verification::harness::run_text(&format!("flyer-axis-{axis}"), &estane_deck(axis, dim, 0.0, t, dt));
+        let names = ["x_velocity", "y_velocity", "z_velocity"];
+        let u = verification::harness::plot_field(&out, 0, names[axis]);
+        let domain = out.levels[0].geom.domain;
+        let worst = domain
+            .cells()
+            .map(|q| (u[domain.offset(q)] - one.velocity[q[axis] as usize]).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "flyer along axis {axis} in {dim}-D to {t:e} s: largest velocity difference from 1-D {worst:.2e} m/s"
+        );
+        assert!(worst < 1e-6 * 3000.0, "axis {axis}: {worst:e}");
+    }
+}
+
+fn run_text_profile(name: &str, text: &str) -> Profile {
+    Profile::last(&verification::harness::run_text(name, text))
+}
+
+/// A flyer 2 um short of the binder crosses the void gap in 2/3 ns and strikes it: from
+/// then on the run is the one that starts in contact, 2/3 ns later (velocity profiles
+/// within 1 % of the impact velocity in L1 after 4 ns of contact).
+#[test]
+fn flyer_closing_a_void_gap_strikes_as_one_in_contact() {
+    let (gap, dt, contact_time) = (2e-6, 5e-12, 4e-9);
+    let closing = gap / 3000.0;
+    let touching = run_text_profile("flyer-contact", &estane_deck(0, 1, 0.0, contact_time, dt));
+    let closed = run_text_profile(
+        "flyer-gap",
+        &estane_deck(0, 1, gap, contact_time + (closing / dt).round() * dt, dt),
+    );
+    let l1: f64 = touching
+        .velocity
+        .iter()
+        .zip(&closed.velocity)
+        .map(|(a, b)| (a - b).abs())
+        .sum::<f64>()
+        / touching.velocity.len() as f64;
+    let i = closed.interface(0.0, 1.0).expect("the flyer struck the binder");
+    let j = touching.interface(0.0, 1.0).expect("contact");
+    eprintln!(
+        "gap closed: mean |du| {l1:.3} m/s, interface velocity {:.1} vs {:.1} m/s, interface cell {i} vs {j}",
+        closed.velocity[i + 1],
+        touching.velocity[j + 1]
+    );
+    assert!(l1 < 0.01 * 3000.0 / 10.0, "mean velocity difference {l1} m/s");
+    assert!(relative(closed.velocity[i + 1], touching.velocity[j + 1]) < 0.01);
+    assert!(i.abs_diff(j) <= 1);
+}

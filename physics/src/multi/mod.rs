@@ -289,6 +289,43 @@ fn resolve_overlaps(block: &mut [f64], cells: &Cells, region: IndexBox, nm: usiz
     }
 }
 
+/// For each cell of `region` (flat over `cells`), the materials (bit k for material k)
+/// it is in contact with: those across a face from some cell of its own material within
+/// `reach` cells of it (a box, by one pass per axis along cells of that material).
+/// Void cells and cells whose material touches no other have none.
+fn contacts(material: &[i32], cells: &Cells, region: IndexBox, dim: usize, reach: i64) -> Vec<u64> {
+    let outer = cells::grown(region, dim, reach);
+    let mut mask = vec![0u64; cells.len];
+    for (_, o) in cells.each(outer) {
+        let m = material[o];
+        if m < 0 {
+            continue;
+        }
+        for d in 0..dim {
+            for y in [o - cells.stride[d], o + cells.stride[d]] {
+                if material[y] >= 0 && material[y] != m {
+                    mask[o] |= 1 << material[y];
+                }
+            }
+        }
+    }
+    for d in 0..dim {
+        let before = mask.clone();
+        for (p, o) in cells.each(outer) {
+            for s in 1..=reach {
+                let step = s as usize * cells.stride[d];
+                if p[d] - s >= outer.lo[d] && material[o - step] == material[o] {
+                    mask[o] |= before[o - step];
+                }
+                if p[d] + s <= outer.hi[d] && material[o + step] == material[o] {
+                    mask[o] |= before[o + step];
+                }
+            }
+        }
+    }
+    mask
+}
+
 /// How far from an interface each RK stage sets ghost values: the materials' stencil.
 fn ghost_reach(module: &MultiMaterial) -> i64 {
     module
@@ -343,43 +380,60 @@ impl PhysicsModule for MultiMaterial {
             }
             own_states.push(Some(own));
         }
-        // Every level set moves with one velocity field, the interface's velocity
-        // carried into the band around it (SI eqs. S3.2-S3.3): within three cells of an
-        // interface, the velocity of the stage's ghost values of the nearest material
-        // not present in the cell, whose normal component is the star velocity of the
-        // interface's Riemann problem; elsewhere the velocity of the material present.
-        // Two level sets in contact thus move together at the interface's speed, and
-        // no gap opens between them.
+        // Each level set m moves with m's velocity carried across its interface (SI eqs.
+        // S3.2-S3.3): the velocity of m's own state, which outside m holds the stage's
+        // ghost values, whose normal component is the star velocity of the interface's
+        // Riemann problem. Inside m within three cells of a contact with another material
+        // k (a cell of m beside one of k, no void between: [`contacts`]), k's ghost
+        // velocity instead: two level sets in contact then move with one field, the
+        // interface's, and no gap opens between them. Across a void gap each side moves
+        // with its own surface, so the gap can close.
+        //
+        // own_velocity: each active material's velocity on the valid cells.
         let data = state.data.as_slice().expect("contiguous");
         let band = ghost_reach(self) as f64 * self.dx_min(geom);
-        let mut velocity = vec![vec![0.0; cells.len]; self.dim];
-        let mut u = Vec::new();
+        let touching = contacts(&material, &cells, valid, self.dim, ghost_reach(self));
         let phi = |m: usize, o: usize| data[self.levelset(m) * cells.len + o];
-        for (_, o) in cells.each(valid) {
-            let active = (0..self.phases.len()).filter(|&m| own_states[m].is_some());
-            let beyond = active
-                .clone()
-                .filter(|&m| phi(m, o) >= 0.0)
-                .min_by(|&a, &b| phi(a, o).total_cmp(&phi(b, o)));
-            let source = match beyond {
-                Some(k) if phi(k, o) < band || material[o] < 0 => k,
-                _ if material[o] >= 0 => material[o] as usize,
-                _ => continue,
-            };
-            let own = own_states[source]
-                .as_ref()
-                .expect("active")
-                .data
-                .as_slice()
-                .expect("contiguous");
-            u.clear();
-            u.extend((0..self.phases[source].solver().components().len()).map(|c| own[c * cells.len + o]));
-            let w = self.phases[source].state(&u);
-            for (v, w) in velocity.iter_mut().zip(w.velocity) {
-                v[o] = w;
-            }
-        }
+        let own_velocity: Vec<Option<Vec<[f64; 3]>>> = own_states
+            .iter()
+            .enumerate()
+            .map(|(m, own)| {
+                let own = own.as_ref()?.data.as_slice().expect("contiguous");
+                let n = self.phases[m].solver().components().len();
+                let mut u = vec![0.0; n];
+                let mut velocity = vec![[0.0; 3]; cells.len];
+                for (_, o) in cells.each(valid) {
+                    for (c, v) in u.iter_mut().enumerate() {
+                        *v = own[c * cells.len + o];
+                    }
+                    velocity[o] = self.phases[m].state(&u).velocity;
+                }
+                Some(velocity)
+            })
+            .collect();
+        let mut velocity = vec![vec![0.0; cells.len]; self.dim];
         for m in (0..self.phases.len()).filter(|&m| own_states[m].is_some()) {
+            for (_, o) in cells.each(valid) {
+                let contact = (material[o] == m as i32)
+                    .then(|| {
+                        (0..self.phases.len())
+                            .filter(|&k| touching[o] & (1 << k) != 0 && own_states[k].is_some())
+                            .min_by(|&a, &b| phi(a, o).total_cmp(&phi(b, o)))
+                    })
+                    .flatten();
+                // Beyond the band outside m its state holds no ghost values to speak of:
+                // there the velocity of the material present moves phi_m (still far from
+                // its zero), and void none.
+                let source = match contact {
+                    Some(k) => Some(k),
+                    None if phi(m, o) < band => Some(m),
+                    None => (material[o] >= 0).then_some(material[o] as usize),
+                };
+                let v_o = source.and_then(|k| own_velocity[k].as_ref()).map_or([0.0; 3], |v| v[o]);
+                for (d, v) in velocity.iter_mut().enumerate() {
+                    v[o] = v_o[d];
+                }
+            }
             let ls = self.levelset(m);
             levelset::advection_rate(
                 &data[ls * cells.len..(ls + 1) * cells.len],
