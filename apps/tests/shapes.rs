@@ -98,6 +98,38 @@ fn analytic_signed_distances_are_exact() {
     let h = build(&ShapeDeck::HalfSpace { axis: 1, above: 0.3 }, 2);
     assert!((h.signed_distance([5.0, 1.0, 0.0]) + 0.7).abs() < 1e-15);
     assert!(!h.inside([0.0, 0.3, 0.0]) && h.inside([0.0, 0.31, 0.0]));
+    // A slab at 30 degrees, 0.2 thick, its normal given unnormalised: the distance
+    // along the normal to the nearer face, and its area inside the unit square (the
+    // band's length across the square times its thickness, the bands' ends clear of
+    // the corners).
+    let (c, s30) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let slab = build(
+        &ShapeDeck::Slab {
+            normal: vec![2.0 * c, 2.0 * s30],
+            lo: 0.5,
+            hi: 0.7,
+        },
+        2,
+    );
+    for (along, want) in [(0.6, -0.1), (0.55, -0.05), (0.9, 0.2), (0.1, 0.4)] {
+        let x = [along * c - 0.3 * s30, along * s30 + 0.3 * c, 0.0];
+        assert!((slab.signed_distance(x) - want).abs() < 1e-14, "slab at {along}");
+    }
+    let area = measure(&slab, 2, [0.0, 0.0, 0.0], [1.0, 1.0, 0.0], 800);
+    // Points of the square with 0.5 <= c x + s y <= 0.7: integrate the band's width in
+    // y over x (each x a segment of the line family clipped to [0, 1]).
+    let exact: f64 = {
+        let n = 200_000;
+        (0..n)
+            .map(|i| {
+                let x = (i as f64 + 0.5) / n as f64;
+                let y_lo = ((0.5 - c * x) / s30).clamp(0.0, 1.0);
+                let y_hi = ((0.7 - c * x) / s30).clamp(0.0, 1.0);
+                (y_hi - y_lo) / n as f64
+            })
+            .sum()
+    };
+    assert!(relative(area, exact) < 1e-3, "slab area {area} vs {exact}");
 }
 
 /// Areas of Booleans of discs and boxes with known areas, within 0.1 % from 800^2

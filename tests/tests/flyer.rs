@@ -443,3 +443,62 @@ fn flyer_closing_a_void_gap_strikes_as_one_in_contact() {
     assert!(relative(closed.velocity[i + 1], touching.velocity[j + 1]) < 0.01);
     assert!(i.abs_diff(j) <= 1);
 }
+
+/// The impact at 30 degrees to the grid (`flyer_estane_30deg_2d.ron`, 1 um cells) has
+/// the 1-D run's plateaus at the same cell size along the normal through the centre:
+/// normal velocity and normal stress within 1 % in the flyer and the binder.
+#[test]
+fn flyer_estane_at_30_degrees_has_the_1d_plateaus() {
+    let t = 3e-9;
+    let one = Profile::last(&run(
+        "verification/flyer_estane_1d.ron",
+        "flyer-30-reference",
+        &[format!("time.final_time={t}"), "geometry.cells=[220]".into()],
+    ));
+    let out = run("verification/flyer_estane_30deg_2d.ron", "flyer-30", &[]);
+    let n = [30f64.to_radians().cos(), 30f64.to_radians().sin()];
+    let (s0, centre) = (40e-6 * (n[0] + n[1]), [40e-6, 40e-6]);
+    let field = |name: &str| verification::harness::plot_field(&out, 0, name);
+    let (ux, uy) = (field("x_velocity"), field("y_velocity"));
+    let (sxx, syy, sxy) = (field("stress_xx"), field("stress_yy"), field("dev_stress_xy"));
+    let level = &out.levels[0];
+    let (domain, dx) = (level.geom.domain, level.geom.dx());
+    // Cells within 10 um of the normal through the centre, by their distance along it
+    // from the initial interface.
+    let mut line: Vec<(f64, f64, f64)> = domain
+        .cells()
+        .filter_map(|q| {
+            let x = [(q[0] as f64 + 0.5) * dx[0], (q[1] as f64 + 0.5) * dx[1]];
+            let across = -(x[0] - centre[0]) * n[1] + (x[1] - centre[1]) * n[0];
+            (across.abs() < 10e-6).then(|| {
+                let c = domain.offset(q);
+                let un = ux[c] * n[0] + uy[c] * n[1];
+                let snn = sxx[c] * n[0] * n[0] + 2.0 * sxy[c] * n[0] * n[1] + syy[c] * n[1] * n[1];
+                (n[0] * x[0] + n[1] * x[1] - s0, un, snn)
+            })
+        })
+        .collect();
+    line.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let x0 = 30e-6;
+    let mut worst: f64 = 0.0;
+    // Flyer plateau (between its shock, -10.7 um, and the interface, +6.4 um) and
+    // binder plateau (interface to the binder's shock, +19.2 um), two cells clear.
+    for (a, b) in [(-8.5e-6, 4.4e-6), (8.5e-6, 17e-6)] {
+        let mean = |values: &dyn Fn(&(f64, f64, f64)) -> f64, set: &[(f64, f64, f64)]| {
+            let inside: Vec<f64> = set.iter().filter(|c| c.0 > a && c.0 < b).map(values).collect();
+            assert!(inside.len() > 5, "window [{a:e}, {b:e}] holds too few cells");
+            inside.iter().sum::<f64>() / inside.len() as f64
+        };
+        let reference: Vec<(f64, f64, f64)> = one
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (0.5 * (c.0 + c.1) - x0, one.velocity[i], one.sigma[i]))
+            .collect();
+        let (u2, u1) = (mean(&|c| c.1, &line), mean(&|c| c.1, &reference));
+        let (s2, s1) = (mean(&|c| c.2, &line), mean(&|c| c.2, &reference));
+        eprintln!("plateau [{a:e}, {b:e}]: u_n {u2:.1} vs 1-D {u1:.1}; sigma_nn {s2:.4e} vs 1-D {s1:.4e}");
+        worst = worst.max(relative(u2, u1)).max(relative(s2, s1));
+    }
+    assert!(worst < 0.01, "30-degree plateaus off the 1-D ones by {worst:e}");
+}

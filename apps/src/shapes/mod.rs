@@ -26,6 +26,10 @@ pub enum ShapeDeck {
     Sphere { center: Vec<f64>, radius: f64 },
     /// An axis-aligned box.
     Box { lo: Vec<f64>, hi: Vec<f64> },
+    /// The points whose coordinate along `normal` (one entry per axis, any length:
+    /// it is normalised) lies between `lo` and `hi`: a plate at any angle to the grid,
+    /// a half-space when one bound is far away.
+    Slab { normal: Vec<f64>, lo: f64, hi: f64 },
     /// The pixels of a segmented image that `inside` selects, as a level set with
     /// subpixel interfaces (see [`Pixels`] and the `distance` module).
     ///
@@ -82,6 +86,7 @@ enum Kind {
     HalfSpace { axis: usize, above: f64 },
     Sphere { center: [f64; 3], radius: f64 },
     Box { lo: [f64; 3], hi: [f64; 3] },
+    Slab { normal: [f64; 3], lo: f64, hi: f64 },
     Image(distance::DistanceMap),
     Union(Vec<Shape>),
     Intersection(Vec<Shape>),
@@ -113,6 +118,14 @@ impl Shape {
                 lo: padded(lo),
                 hi: padded(hi),
             },
+            ShapeDeck::Slab { normal, lo, hi } => {
+                let length = normal.iter().map(|v| v * v).sum::<f64>().sqrt();
+                Kind::Slab {
+                    normal: padded(normal).map(|v| v / length),
+                    lo: *lo,
+                    hi: *hi,
+                }
+            }
             ShapeDeck::Image {
                 files,
                 pixel_size,
@@ -141,7 +154,7 @@ impl Shape {
 
     /// The signed distance to the shape's boundary at `x` (the first `dim` entries
     /// count): negative inside, positive outside, in physical length units. Exact for
-    /// the half-space, the ball and the box; for an image, the distance to its
+    /// the half-space, the ball, the box and the slab; for an image, the distance to its
     /// subpixel interface, interpolated (bi/trilinearly) from the map computed at
     /// build (beyond the image, see the `distance` module); for the Booleans the
     /// min/max composition, exact outside a union and inside an intersection, a bound
@@ -160,6 +173,10 @@ impl Shape {
                 let outside = q.iter().map(|v| v.max(0.0).powi(2)).sum::<f64>().sqrt();
                 let inside = q.iter().copied().fold(f64::NEG_INFINITY, f64::max).min(0.0);
                 outside + inside
+            }
+            Kind::Slab { normal, lo, hi } => {
+                let along: f64 = (0..dim).map(|d| normal[d] * x[d]).sum();
+                (lo - along).max(along - hi)
             }
             Kind::Image(map) => map.sample(x),
             Kind::Union(parts) => parts.iter().map(|s| s.signed_distance(x)).fold(f64::INFINITY, f64::min),
@@ -219,6 +236,6 @@ pub fn resolve_files(shape: &mut ShapeDeck, base_dir: &Path) {
             resolve_files(a, base_dir);
             resolve_files(b, base_dir);
         }
-        ShapeDeck::HalfSpace { .. } | ShapeDeck::Sphere { .. } | ShapeDeck::Box { .. } => {}
+        ShapeDeck::HalfSpace { .. } | ShapeDeck::Sphere { .. } | ShapeDeck::Box { .. } | ShapeDeck::Slab { .. } => {}
     }
 }

@@ -29,7 +29,9 @@ pub fn validate(deck: &ShapeDeck, dim: usize, base_dir: &Path) -> Result<(), Ref
             validate(a, dim, base_dir).map_err(|r| r.within("0"))?;
             validate(b, dim, base_dir).map_err(|r| r.within("1"))
         }
-        ShapeDeck::HalfSpace { .. } | ShapeDeck::Sphere { .. } | ShapeDeck::Box { .. } => Ok(()),
+        ShapeDeck::HalfSpace { .. } | ShapeDeck::Sphere { .. } | ShapeDeck::Box { .. } | ShapeDeck::Slab { .. } => {
+            Ok(())
+        }
     }
 }
 
@@ -53,6 +55,19 @@ pub(super) fn check_structure(deck: &ShapeDeck, dim: usize) -> Result<(), Refusa
             }
             if (0..dim).any(|d| !(hi[d] > lo[d])) {
                 return refuse("hi", "must exceed lo on every axis");
+            }
+            Ok(())
+        }
+        ShapeDeck::Slab { normal, lo, hi } => {
+            if normal.len() != dim {
+                return refuse("normal", format!("needs {dim} entries"));
+            }
+            let length = normal.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !(length > 0.0 && length.is_finite()) {
+                return refuse("normal", "must be a finite, non-zero vector");
+            }
+            if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {
+                return refuse("hi", "must be finite and exceed lo");
             }
             Ok(())
         }
