@@ -502,3 +502,70 @@ fn flyer_estane_at_30_degrees_has_the_1d_plateaus() {
     }
     assert!(worst < 0.01, "30-degree plateaus off the 1-D ones by {worst:e}");
 }
+
+/// `flyer_estane_amr_1d.ron` (three levels, the finest at the uniform deck's cells)
+/// against the uniform run: the interface velocity before the release, the release's
+/// arrival, the binder's shock at 10 ns and its free surface at 30 ns, at under 40 % of
+/// the uniform run's cell-updates.
+#[test]
+fn flyer_estane_on_three_levels_matches_the_uniform_finest_run() {
+    let plots = ["output.plot_every_time=0.1e-9".to_string()];
+    let uniform = run("verification/flyer_estane_1d.ron", "flyer-uniform", &plots);
+    let refined = run("verification/flyer_estane_amr_1d.ron", "flyer-amr", &plots);
+    let measure = |out: &Ran| {
+        let series = Profile::series(out);
+        let interface_velocity = |s: &Profile| {
+            let i = s.interface(0.0, 1.0).expect("flyer and binder in contact");
+            0.5 * (s.velocity[i] + s.velocity[i + 1])
+        };
+        let plateau: Vec<f64> = series
+            .iter()
+            .filter(|s| s.time >= 1e-9 && s.time <= 6e-9)
+            .map(interface_velocity)
+            .collect();
+        let mean = plateau.iter().sum::<f64>() / plateau.len() as f64;
+        let slowed = series
+            .iter()
+            .find(|s| s.time > 1e-9 && interface_velocity(s) < mean * 0.99)
+            .expect("the release arrives")
+            .time;
+        let at = |t: f64| {
+            series
+                .iter()
+                .find(|s| (s.time - t).abs() < 1e-12)
+                .expect("a plotfile at t")
+        };
+        let s10 = at(10e-9);
+        let pressure = s10.profile(&s10.pressure);
+        let shock = crossing(
+            &pressure,
+            0.5 * s10.pressure[s10.interface(0.0, 1.0).unwrap() + 4],
+            60e-6,
+            130e-6,
+        );
+        let s30 = at(30e-9);
+        let surface = s30.cells[s30.interface(1.0, -1.0).expect("binder surface")].1;
+        (mean, slowed, shock, surface)
+    };
+    let (a, b) = (measure(&refined), measure(&uniform));
+    let updates = |out: &Ran| out.summary.cell_updates.total as f64;
+    let share = updates(&refined) / updates(&uniform);
+    eprintln!(
+        "three levels vs uniform: interface velocity {:.2} vs {:.2} m/s, release {:.3e} vs {:.3e} s, \
+         binder shock at 10 ns {:.3e} vs {:.3e} m, free surface at 30 ns {:.4e} vs {:.4e} m; {:.1} % of the cell-updates",
+        a.0,
+        b.0,
+        a.1,
+        b.1,
+        a.2,
+        b.2,
+        a.3,
+        b.3,
+        100.0 * share
+    );
+    let fine = 0.25e-6;
+    assert!(relative(a.0, b.0) < 2e-3);
+    assert!((a.1 - b.1).abs() < 0.15e-9);
+    assert!((a.2 - b.2).abs() < 2.0 * fine && (a.3 - b.3).abs() < 2.0 * fine);
+    assert!(share < 0.4, "{share} of the uniform run's cell-updates");
+}
