@@ -398,3 +398,22 @@ fn a_reacting_conducting_run_is_the_same_bytes_on_one_to_three_ranks() {
     );
     assert_eq!(levels, 2);
 }
+
+/// Solids across sharp interfaces (the aluminium flyer on Estane, void around) on three
+/// refined levels, and the 30-degree impact in 2-D on four patches.
+#[test]
+fn solid_flyer_interfaces_are_the_same_bytes_on_one_to_three_ranks() {
+    let levels = same_bytes_on(
+        "../inputs/verification/flyer_estane_amr_1d.ron",
+        "mpi-flyer-amr",
+        12,
+        &[1, 2, 3],
+    );
+    assert_eq!(levels, 3);
+    same_bytes_on(
+        "../inputs/verification/flyer_estane_30deg_2d.ron",
+        "mpi-flyer-30",
+        6,
+        &[2, 3],
+    );
+}

@@ -569,3 +569,57 @@ fn flyer_estane_on_three_levels_matches_the_uniform_finest_run() {
     assert!((a.2 - b.2).abs() < 2.0 * fine && (a.3 - b.3).abs() < 2.0 * fine);
     assert!(share < 0.4, "{share} of the uniform run's cell-updates");
 }
+
+/// The refined flyer deck continued from a checkpoint writes the same bytes as the run
+/// that went through, and one thread computes what two do; the 30-degree deck on
+/// patches of 20 cells computes what it does on patches of 40 (each patch computes
+/// what the whole level would).
+#[test]
+fn solid_interfaces_restart_threads_and_patch_layout_give_the_same_bytes() {
+    let deck = "verification/flyer_estane_amr_1d.ron";
+    let steps = |n: u64| {
+        vec![
+            format!("time.max_steps={n}"),
+            "output.checkpoint_every_steps=6".into(),
+            "output.plot_every_steps=12".into(),
+        ]
+    };
+    let full = run(deck, "flyer-restart-full", &steps(12));
+    let continued = verification::harness::run_from(
+        deck,
+        "flyer-restart-cont",
+        &steps(12),
+        Some(&full.dir.join("chk00006.h5")),
+    );
+    assert_eq!(continued.summary.steps, 12);
+    for (a, b) in verification::harness::plotfile_data_files(&full.dir.join("plt00012"))
+        .iter()
+        .zip(verification::harness::plotfile_data_files(&continued.dir.join("plt00012")))
+    {
+        assert!(
+            std::fs::read(a).unwrap() == std::fs::read(&b).unwrap(),
+            "{} differs after a restart",
+            b.display()
+        );
+    }
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(deck, "flyer-threads-1", &steps(12)));
+    for (l, (a, b)) in one.levels.iter().zip(&full.levels).enumerate() {
+        for (p, q) in a.patches.iter().zip(&b.patches) {
+            assert!(p.valid == q.valid && p.data == q.data, "level {l} patch {} differs with one thread", p.valid);
+        }
+    }
+    let layout = |size: u32| {
+        let out = run(
+            "verification/flyer_estane_30deg_2d.ron",
+            &format!("flyer-30-grid-{size}"),
+            &["time.max_steps=8".into(), format!("amr.max_grid_size={size}")],
+        );
+        verification::harness::plot_field(&out, 0, "y_velocity")
+    };
+    let (a, b) = (layout(40), layout(20));
+    assert!(a == b, "patches of 20 cells compute another state than patches of 40");
+}
