@@ -292,9 +292,9 @@ pub trait PhysicsModule: Send + Sync {
     }
 
     /// The densities (per volume) of [`PhysicsModule::totals`] in cell `cell` of
-    /// `state`, into `out`.
-    fn total_densities(&self, state: &Patch, cell: IntVect, out: &mut [f64]) {
-        let _ = (state, cell);
+    /// `state`, whose cells are `dx` in size, into `out`.
+    fn total_densities(&self, state: &Patch, dx: [f64; 3], cell: IntVect, out: &mut [f64]) {
+        let _ = (state, dx, cell);
         out.fill(0.0);
     }
 

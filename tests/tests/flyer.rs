@@ -594,7 +594,9 @@ fn solid_interfaces_restart_threads_and_patch_layout_give_the_same_bytes() {
     assert_eq!(continued.summary.steps, 12);
     for (a, b) in verification::harness::plotfile_data_files(&full.dir.join("plt00012"))
         .iter()
-        .zip(verification::harness::plotfile_data_files(&continued.dir.join("plt00012")))
+        .zip(verification::harness::plotfile_data_files(
+            &continued.dir.join("plt00012"),
+        ))
     {
         assert!(
             std::fs::read(a).unwrap() == std::fs::read(&b).unwrap(),
@@ -609,7 +611,11 @@ fn solid_interfaces_restart_threads_and_patch_layout_give_the_same_bytes() {
         .install(|| run(deck, "flyer-threads-1", &steps(12)));
     for (l, (a, b)) in one.levels.iter().zip(&full.levels).enumerate() {
         for (p, q) in a.patches.iter().zip(&b.patches) {
-            assert!(p.valid == q.valid && p.data == q.data, "level {l} patch {} differs with one thread", p.valid);
+            assert!(
+                p.valid == q.valid && p.data == q.data,
+                "level {l} patch {} differs with one thread",
+                p.valid
+            );
         }
     }
     let layout = |size: u32| {
@@ -622,4 +628,81 @@ fn solid_interfaces_restart_threads_and_patch_layout_give_the_same_bytes() {
     };
     let (a, b) = (layout(40), layout(20));
     assert!(a == b, "patches of 20 cells compute another state than patches of 40");
+}
+
+/// The three materials of the paper in 2-D at small size (`three_solids_2d.ron` on
+/// 2 um coarse cells): by 5 ns the shock has crossed the binder and the crystal, the
+/// whole crystal is compressed, its pore has collapsed (no void left between the
+/// flyer's rear and the block's far face), and every material's mass (volume fractions
+/// of the level sets), the energy and the momentum stay within their bounds.
+#[test]
+fn three_solids_in_2d_run_to_the_shock_passage_over_the_crystal() {
+    let out = run(
+        "verification/three_solids_2d.ron",
+        "three-solids-2d",
+        &["geometry.cells=[20, 30]".into()],
+    );
+    assert_eq!(out.summary.final_time, 5e-9);
+    let finest = out.levels.len() - 1;
+    let field = |name: &str| verification::harness::plot_field(&out, finest, name);
+    let (material, pressure, density) = (field("material"), field("pressure"), field("density"));
+    let level = &out.levels[finest];
+    let (domain, dx) = (level.geom.domain, level.geom.dx());
+    // The finest level does not cover the domain: cells it leaves out are NaN.
+    let cells: Vec<(f64, f64, f64, f64)> = domain
+        .cells()
+        .map(|q| {
+            let c = domain.offset(q);
+            ((q[1] as f64 + 0.5) * dx[1], material[c], pressure[c], density[c])
+        })
+        .filter(|c| !c.1.is_nan())
+        .collect();
+    for m in 0..3 {
+        assert!(cells.iter().any(|c| c.1 == m as f64), "material {m} is gone");
+    }
+    let crystal: Vec<&(f64, f64, f64, f64)> = cells.iter().filter(|c| c.1 == 2.0).collect();
+    let least = crystal.iter().map(|c| c.2).fold(f64::INFINITY, f64::min);
+    let mean_density = crystal.iter().map(|c| c.3).sum::<f64>() / crystal.len() as f64;
+    let pore = cells
+        .iter()
+        .filter(|c| c.1 == -1.0 && c.0 > 25e-6 && c.0 < 50e-6)
+        .count();
+    let drifts: Vec<f64> = [
+        "mass_flyer",
+        "mass_binder",
+        "mass_crystal",
+        "total_energy",
+        "momentum_y",
+    ]
+    .iter()
+    .map(|n| drift(&out, n))
+    .collect();
+    eprintln!(
+        "three solids 2-D at 5 ns: least crystal pressure {least:.3e} Pa, mean crystal density {mean_density:.1}, \
+         void cells left in the block {pore}; drift of the masses, energy, momentum_y {}",
+        sci(&drifts)
+    );
+    assert!(least > 1e9, "part of the crystal is unshocked ({least:e} Pa)");
+    assert!(mean_density > 1.05 * 1900.0);
+    assert_eq!(pore, 0, "the pore has not collapsed");
+    assert!(drifts[..3].iter().all(|d| *d < 0.02) && drifts[3..].iter().all(|d| *d < 0.05));
+}
+
+/// The 3-D smoke deck (a spherical crystal with a pore) runs its first steps with every
+/// cell physical and every material in place.
+#[test]
+fn three_solids_in_3d_run() {
+    let out = run(
+        "verification/three_solids_3d.ron",
+        "three-solids-3d",
+        &["time.max_steps=4".into()],
+    );
+    assert_eq!(out.summary.steps, 4);
+    let material = verification::harness::plot_field(&out, 0, "material");
+    let count = |m: f64| material.iter().filter(|&&v| v == m).count() as f64;
+    // The sphere in 2 um cells: 4/3 pi (10^3 - 3^3) um^3 / 8 um^3.
+    let crystal = 4.0 / 3.0 * std::f64::consts::PI * (1000.0 - 27.0) / 8.0;
+    eprintln!("3-D: {} crystal cells (sphere shell: {crystal:.0})", count(2.0));
+    assert!(relative(count(2.0), crystal) < 0.1);
+    assert!(count(0.0) > 0.0 && count(1.0) > 0.0);
 }

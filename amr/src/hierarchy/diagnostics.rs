@@ -21,7 +21,7 @@ impl Hierarchy<'_> {
     /// Integral of every component over the composite grid: each level's cells that no
     /// finer level covers, times their volume.
     pub fn composite_integrals(&self) -> Vec<f64> {
-        self.composite_sum(self.comps().len(), &|p, q, out| {
+        self.composite_sum(self.comps().len(), &|p, _dx, q, out| {
             for (c, v) in out.iter_mut().enumerate() {
                 *v = p.get(c, q);
             }
@@ -32,12 +32,18 @@ impl Hierarchy<'_> {
     /// composite grid (collective).
     pub fn composite_totals(&self) -> Vec<f64> {
         let physics = self.physics;
-        self.composite_sum(physics.totals().len(), &|p, q, out| physics.total_densities(p, q, out))
+        self.composite_sum(physics.totals().len(), &|p, dx, q, out| {
+            physics.total_densities(p, dx, q, out)
+        })
     }
 
-    /// The sum over the composite grid of `n` densities per cell, `density(patch, cell,
-    /// out)`, times the cell volume (collective: the same bits on every rank count).
-    fn composite_sum(&self, n: usize, density: &dyn Fn(&crate::patch::Patch, crate::IntVect, &mut [f64])) -> Vec<f64> {
+    /// The sum over the composite grid of `n` densities per cell, `density(patch, dx,
+    /// cell, out)` (dx: the level's cell size), times the cell volume (collective: the same bits on every rank count).
+    fn composite_sum(
+        &self,
+        n: usize,
+        density: &dyn Fn(&crate::patch::Patch, [f64; 3], crate::IntVect, &mut [f64]),
+    ) -> Vec<f64> {
         let mut sums = vec![0.0; n];
         let mut cell = vec![0.0; n];
         for (l, lev) in self.levels.iter().enumerate() {
@@ -70,7 +76,7 @@ impl Hierarchy<'_> {
                     if covered.iter().any(|b| b.contains(q)) {
                         continue;
                     }
-                    density(p, q, &mut cell);
+                    density(p, dx, q, &mut cell);
                     for (s, v) in part.iter_mut().zip(&cell) {
                         *s += v * vol;
                     }

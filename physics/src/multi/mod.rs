@@ -597,9 +597,9 @@ impl PhysicsModule for MultiMaterial {
         }
     }
 
-    /// The mass of each material (`mass_<material>`, where it is present), the total
-    /// energy and the momentum (`momentum_x`, ...) of the materials present: every
-    /// material's state starts with density and the momenta.
+    /// The mass of each material (`mass_<material>`), the total energy and the
+    /// momentum (`momentum_x`, ...): every material's state starts with density and the
+    /// momenta.
     fn totals(&self) -> Vec<String> {
         let mut names: Vec<String> = self.phases.iter().map(|p| format!("mass_{}", p.name())).collect();
         names.push("total_energy".into());
@@ -607,16 +607,28 @@ impl PhysicsModule for MultiMaterial {
         names
     }
 
-    fn total_densities(&self, state: &Patch, cell: amr::IntVect, out: &mut [f64]) {
+    /// Each material's share of the cell is its volume fraction from its level set, the
+    /// linear ramp `1/2 - phi / h` clamped to [0, 1] over the smallest cell size h
+    /// (exact for a plane interface normal to an axis): counting whole cells where the
+    /// material is present would jump by a cell layer each time a moving surface crosses
+    /// a cell centre. The state there is the material's own, inside it, or its ghost
+    /// values (the interface's star state) beside it.
+    fn total_densities(&self, state: &Patch, dx: [f64; 3], cell: amr::IntVect, out: &mut [f64]) {
         out.fill(0.0);
-        let present = self.present(|m| state.get(self.levelset(m), cell));
-        if let Some(m) = present {
+        let h = dx[..self.dim].iter().copied().fold(f64::INFINITY, f64::min);
+        let nm = self.phases.len();
+        for m in 0..nm {
+            let fraction = (0.5 - state.get(self.levelset(m), cell) / h).clamp(0.0, 1.0);
+            if fraction == 0.0 {
+                continue;
+            }
             let n = self.phases[m].solver().components().len();
             let u: Vec<f64> = (0..n).map(|c| state.get(self.offsets[m] + c, cell)).collect();
-            let nm = self.phases.len();
-            out[m] = u[0];
-            out[nm] = self.phases[m].total_energy(&u);
-            out[nm + 1..nm + 1 + self.dim].copy_from_slice(&u[1..=self.dim]);
+            out[m] += fraction * u[0];
+            out[nm] += fraction * self.phases[m].total_energy(&u);
+            for d in 0..self.dim {
+                out[nm + 1 + d] += fraction * u[1 + d];
+            }
         }
     }
 
