@@ -11,6 +11,9 @@ pub(super) struct Activity {
     pub(super) what: &'static str,
 }
 
+/// The densities of a cell: `(patch, the level's cell size, cell, out)`.
+type CellDensity<'a> = dyn Fn(&crate::patch::Patch, [f64; 3], crate::IntVect, &mut [f64]) + 'a;
+
 impl Hierarchy<'_> {
     /// Where the hierarchy was last: the level and what was being done on it (after a
     /// panic, where the step failed).
@@ -39,11 +42,7 @@ impl Hierarchy<'_> {
 
     /// The sum over the composite grid of `n` densities per cell, `density(patch, dx,
     /// cell, out)` (dx: the level's cell size), times the cell volume (collective: the same bits on every rank count).
-    fn composite_sum(
-        &self,
-        n: usize,
-        density: &dyn Fn(&crate::patch::Patch, [f64; 3], crate::IntVect, &mut [f64]),
-    ) -> Vec<f64> {
+    fn composite_sum(&self, n: usize, density: &CellDensity) -> Vec<f64> {
         let mut sums = vec![0.0; n];
         let mut cell = vec![0.0; n];
         for (l, lev) in self.levels.iter().enumerate() {
