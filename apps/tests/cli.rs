@@ -832,3 +832,33 @@ fn a_second_signal_exits_at_once() {
         .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with("chk"));
     assert_eq!(checkpoints.count(), 0);
 }
+
+/// A solid material of a multi-material deck that names no material file, or a state
+/// of it in tension beyond what its EOS sustains, is refused with the entry's field.
+#[test]
+fn bad_solid_materials_of_a_multi_material_deck_are_refused_clearly() {
+    let deck = |model: &str, pressure: f64| {
+        format!(
+            r#"(
+    geometry: (cells: [16], prob_lo: [0.0], prob_hi: [1e-4]),
+    boundaries: (x: (lo: Outflow, hi: Outflow)),
+    time: (final_time: 1e-9),
+    physics: MultiMaterial(materials: [(name: "plate", model: {model})]),
+    initial: Regions(
+        background: (material: "void", density: 0.0, velocity: [0.0], pressure: 0.0),
+        regions: [(shape: Box(lo: [2e-5], hi: [8e-5]), state: (material: "plate", density: 1190.0, velocity: [0.0], pressure: {pressure:?}))],
+    ),
+)"#
+        )
+    };
+    let err = refused("multi-solid-file", &deck(r#"Solid(material: "unobtainium")"#, 0.0), &[]);
+    assert!(
+        err.contains("physics.materials.0.model.material") && err.contains("unobtainium"),
+        "{err}"
+    );
+    let err = refused("multi-solid-tension", &deck(r#"Solid(material: "estane")"#, -5e9), &[]);
+    assert!(
+        err.contains("initial.regions.0.state.pressure") && err.contains("tension"),
+        "{err}"
+    );
+}

@@ -706,3 +706,45 @@ fn three_solids_in_3d_run() {
     assert!(relative(count(2.0), crystal) < 0.1);
     assert!(count(0.0) > 0.0 && count(1.0) > 0.0);
 }
+
+/// A solid's criterion works per material: `von_mises` tags the cells of the material
+/// present whose von Mises stress passes the threshold, never a cell of another
+/// material or void beside it, where the flyer's ghost values carry its stress.
+#[test]
+fn solid_criteria_tag_only_the_material_present() {
+    let out = run(
+        "verification/flyer_estane_1d.ron",
+        "flyer-criteria",
+        &["time.final_time=3e-9".into()],
+    );
+    let physics = out.physics.module();
+    let level = &out.levels[0];
+    let geom = amr::physics::PatchGeometry {
+        dim: 1,
+        dx: level.geom.dx(),
+        prob_lo: level.geom.prob_lo,
+    };
+    let (material, von_mises) = (
+        verification::harness::plot_field(&out, 0, "material"),
+        verification::harness::plot_field(&out, 0, "von_mises"),
+    );
+    let threshold = 1e8;
+    let mut tagged = 0;
+    for patch in &level.patches {
+        let tags = physics
+            .tag("von_mises", threshold, patch, &geom)
+            .expect("a solid criterion");
+        for (q, tag) in patch.valid.cells().zip(tags) {
+            let c = level.geom.domain.offset(q);
+            let want = material[c] >= 0.0 && von_mises[c] > threshold;
+            assert_eq!(
+                tag, want,
+                "cell {q:?}: material {}, von Mises {:e}",
+                material[c], von_mises[c]
+            );
+            tagged += usize::from(tag);
+        }
+    }
+    eprintln!("von_mises > {threshold:e}: {tagged} cells tagged");
+    assert!(tagged > 10);
+}
