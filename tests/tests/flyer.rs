@@ -748,3 +748,51 @@ fn solid_criteria_tag_only_the_material_present() {
     eprintln!("von_mises > {threshold:e}: {tagged} cells tagged");
     assert!(tagged > 10);
 }
+
+/// Separation and re-contact (`flyer_recontact_1d.ron`): the Estane flyer is in
+/// contact with the aluminium target at 10 ns, parts from it (a void gap of at least a
+/// cell from 20 to 30 ns, the flyer moving back), is driven back by the pusher and is in
+/// contact again from 40 to 50 ns, in compression at first, pushing the target on;
+/// momentum is conserved within 2 %.
+#[test]
+fn flyer_separates_from_the_target_and_strikes_it_again() {
+    let out = run("verification/flyer_recontact_1d.ron", "flyer-recontact", &[]);
+    let series = Profile::series(&out);
+    let at = |t: f64| {
+        series
+            .iter()
+            .find(|s| (s.time - t).abs() < 1e-12)
+            .expect("a plotfile at t")
+    };
+    let mean_velocity = |s: &Profile, m: f64| {
+        let cells: Vec<usize> = s.of(m).collect();
+        cells.iter().map(|&i| s.velocity[i]).sum::<f64>() / cells.len() as f64
+    };
+    assert!(at(10e-9).interface(1.0, 2.0).is_some(), "no contact at 10 ns");
+    for t in [20e-9, 22.5e-9, 25e-9, 27.5e-9, 30e-9] {
+        let s = at(t);
+        assert!(
+            s.interface(1.0, 2.0).is_none(),
+            "flyer and target still touch at {t:e} s"
+        );
+        assert!(s.interface(1.0, -1.0).is_some() && s.interface(-1.0, 2.0).is_some());
+    }
+    let recoil = mean_velocity(at(22.5e-9), 1.0);
+    for t in [40e-9, 45e-9, 50e-9] {
+        let s = at(t);
+        let i = s
+            .interface(1.0, 2.0)
+            .unwrap_or_else(|| panic!("no re-contact at {t:e} s"));
+        assert!(
+            t > 40e-9 || s.sigma[i + 1] < 0.0,
+            "the re-contact is not compressive at {t:e} s"
+        );
+    }
+    let (before, after) = (mean_velocity(at(30e-9), 2.0), mean_velocity(at(55e-9), 2.0));
+    let momentum = drift(&out, "momentum_x");
+    eprintln!(
+        "flyer recoil {recoil:.1} m/s; target {before:.1} m/s before the re-contact, {after:.1} after; momentum drift {momentum:.2e}"
+    );
+    assert!(recoil < -300.0 && after > before + 150.0);
+    assert!(momentum < 0.02);
+}

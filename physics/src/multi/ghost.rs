@@ -43,7 +43,7 @@ pub fn populate(module: &MultiMaterial, state: &mut Patch, geom: &PatchGeometry)
         if !module.active(state, &cells, m, geom) {
             continue;
         }
-        let values = fill_material(module, state, &cells, &material, m, geom, reach, reach);
+        let (values, _) = fill_material(module, state, &cells, &material, m, geom, reach, reach);
         store(
             module,
             m,
@@ -60,6 +60,9 @@ pub fn populate(module: &MultiMaterial, state: &mut Patch, geom: &PatchGeometry)
 /// `state` as a patch of their own) on every cell its solver's stencil reads from the
 /// valid cells: the star states of the stage's own states, so that the interface
 /// condition follows the states within the step.
+///
+/// Returns, over the grown box, the cells beside m whose star state is one of contact
+/// with the material there (not a release to void: those materials separate).
 pub fn fill_stage(
     module: &MultiMaterial,
     state: &Patch,
@@ -67,11 +70,11 @@ pub fn fill_stage(
     m: usize,
     geom: &PatchGeometry,
     own: &mut Patch,
-) {
+) -> Vec<bool> {
     let cells = Cells::of(state.grown());
     let reach = module.ghost_width() - 1;
     let stencil = own_stencil(module, m);
-    let values = fill_material(module, state, &cells, material, m, geom, reach, reach - stencil);
+    let (values, touching) = fill_material(module, state, &cells, material, m, geom, reach, reach - stencil);
     let region = grown(state.valid, module.dim, stencil);
     store(
         module,
@@ -82,6 +85,7 @@ pub fn fill_stage(
         own.data.as_slice_mut().expect("contiguous"),
         0,
     );
+    touching
 }
 
 /// How far material m's solver reads beyond the valid cells.
@@ -113,7 +117,8 @@ fn store(
 }
 
 /// Material m's ghost states over the grown box (`None` where the pass sets none: inside
-/// m, and where neither a star state nor the extension reaches).
+/// m, and where neither a star state nor the extension reaches), and the cells whose
+/// star state is one of contact with the material present there.
 ///
 /// Star states on the cells `reach` or fewer from the valid box, then `steps`
 /// extension steps, each computing one cell less far out: the values are exact (those
@@ -128,7 +133,7 @@ fn fill_material(
     geom: &PatchGeometry,
     reach: i64,
     steps: i64,
-) -> Vec<Option<PhaseState>> {
+) -> (Vec<Option<PhaseState>>, Vec<bool>) {
     let dim = module.dim;
     let phase = &*module.phases[m];
     let data = state.data.as_slice().expect("patch data is contiguous");
@@ -145,6 +150,7 @@ fn fill_material(
     let mine = m as i32;
     let mut ghost: Vec<Option<PhaseState>> = vec![None; cells.len];
     let mut fixed = vec![false; cells.len];
+    let mut touching = vec![false; cells.len];
 
     // Star states on the cells beside m.
     for (_, o) in cells.each(grown(state.valid, dim, reach)) {
@@ -173,9 +179,10 @@ fn fill_material(
         )
         .expect("at least one neighbour inside m");
         let other = (material[o] >= 0).then(|| (material[o] as usize, state_of(material[o] as usize, o)));
-        if let Some(star) = star_state(module, m, &w_m, other, n) {
+        if let Some((star, contact)) = star_state(module, m, &w_m, other, n) {
             ghost[o] = Some(star);
             fixed[o] = true;
+            touching[o] = contact;
         }
     }
 
@@ -201,12 +208,13 @@ fn fill_material(
             }
         }
     }
-    ghost
+    (ghost, touching)
 }
 
 /// Material m's star state at an interface of unit normal `n` (out of m), from its
 /// state `w_m` beside the interface and the state `other` of the material across it
-/// (`None`: void), if it is one m can hold.
+/// (`None`: void), if it is one m can hold, and whether it is one of contact (not a
+/// release to the void's pressure).
 ///
 /// Normal: the interface Riemann problem in the normal stress (written as a pressure,
 /// `P = p - S_nn`) and the normal velocity; its star values replace m's, the density
@@ -231,7 +239,7 @@ fn star_state(
     w_m: &PhaseState,
     other: Option<(usize, PhaseState)>,
     n: [f64; 3],
-) -> Option<PhaseState> {
+) -> Option<(PhaseState, bool)> {
     let phase = &*module.phases[m];
     let dot = |a: [f64; 3]| -> f64 { (0..3).map(|d| a[d] * n[d]).sum() };
     let un_m = dot(w_m.velocity);
@@ -284,5 +292,5 @@ fn star_state(
         stress,
         extra: w_m.extra,
     };
-    phase.admissible(&star).then_some(star)
+    phase.admissible(&star).then_some((star, contact.is_some()))
 }

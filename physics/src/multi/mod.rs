@@ -290,21 +290,26 @@ fn resolve_overlaps(block: &mut [f64], cells: &Cells, region: IndexBox, nm: usiz
 }
 
 /// For each cell of `region` (flat over `cells`), the materials (bit k for material k)
-/// it is in contact with: those across a face from some cell of its own material within
-/// `reach` cells of it (a box, by one pass per axis along cells of that material).
-/// Void cells and cells whose material touches no other have none.
-fn contacts(material: &[i32], cells: &Cells, region: IndexBox, dim: usize, reach: i64) -> Vec<u64> {
+/// it is in contact with: those whose star state, on some cell of its own material
+/// within `reach` cells of it (a box, by one pass per axis along cells of that
+/// material), is one of contact (`touching[k]`, from the stage's ghost values; not a
+/// release to void, which the Riemann problem gives where they separate). Void cells
+/// and cells whose material touches no other have none.
+fn contacts(
+    material: &[i32],
+    touching: &[Option<Vec<bool>>],
+    cells: &Cells,
+    region: IndexBox,
+    dim: usize,
+    reach: i64,
+) -> Vec<u64> {
     let outer = cells::grown(region, dim, reach);
     let mut mask = vec![0u64; cells.len];
-    for (_, o) in cells.each(outer) {
-        let m = material[o];
-        if m < 0 {
-            continue;
-        }
-        for d in 0..dim {
-            for y in [o - cells.stride[d], o + cells.stride[d]] {
-                if material[y] >= 0 && material[y] != m {
-                    mask[o] |= 1 << material[y];
+    for (k, flags) in touching.iter().enumerate() {
+        if let Some(flags) = flags {
+            for (_, o) in cells.each(outer) {
+                if flags[o] && material[o] >= 0 {
+                    mask[o] |= 1 << k;
                 }
             }
         }
@@ -359,6 +364,8 @@ impl PhysicsModule for MultiMaterial {
         let out = rhs.as_slice_mut().expect("rhs is contiguous");
         let material = self.materials_present(state, &cells);
         let mut own_states: Vec<Option<Patch>> = Vec::with_capacity(self.phases.len());
+        // Per material, the cells beside it whose star state is one of contact.
+        let mut touching: Vec<Option<Vec<bool>>> = vec![None; self.phases.len()];
         for m in 0..self.phases.len() {
             if !self.active(state, &cells, m, geom) {
                 own_states.push(None);
@@ -367,7 +374,7 @@ impl PhysicsModule for MultiMaterial {
             let solver = self.phases[m].solver();
             let n = solver.components().len();
             let mut own = self.material_patch(state, m);
-            ghost::fill_stage(self, state, &material, m, geom, &mut own);
+            touching[m] = Some(ghost::fill_stage(self, state, &material, m, geom, &mut own));
             let mut own_rhs = Array4::zeros((n, shape.0, shape.1, shape.2));
             let mut own_fluxes = FaceFluxes::new(&valid, self.dim, n);
             solver.rhs(&own, geom, t, &mut own_rhs, &mut own_fluxes);
@@ -384,15 +391,15 @@ impl PhysicsModule for MultiMaterial {
         // S3.2-S3.3): the velocity of m's own state, which outside m holds the stage's
         // ghost values, whose normal component is the star velocity of the interface's
         // Riemann problem. Inside m within three cells of a contact with another material
-        // k (a cell of m beside one of k, no void between: [`contacts`]), k's ghost
-        // velocity instead: two level sets in contact then move with one field, the
+        // k (a cell of m beside one of k whose star state is one of contact, not of
+        // separation: [`contacts`]), k's ghost velocity instead: two level sets in contact then move with one field, the
         // interface's, and no gap opens between them. Across a void gap each side moves
         // with its own surface, so the gap can close.
         //
         // own_velocity: each active material's velocity on the valid cells.
         let data = state.data.as_slice().expect("contiguous");
         let band = ghost_reach(self) as f64 * self.dx_min(geom);
-        let touching = contacts(&material, &cells, valid, self.dim, ghost_reach(self));
+        let touching = contacts(&material, &touching, &cells, valid, self.dim, ghost_reach(self));
         let phi = |m: usize, o: usize| data[self.levelset(m) * cells.len + o];
         let own_velocity: Vec<Option<Vec<[f64; 3]>>> = own_states
             .iter()
