@@ -366,7 +366,7 @@ impl PhysicsModule for MultiMaterial {
         let mut own_states: Vec<Option<Patch>> = Vec::with_capacity(self.phases.len());
         // Per material, the cells beside it whose star state is one of contact.
         let mut touching: Vec<Option<Vec<bool>>> = vec![None; self.phases.len()];
-        for m in 0..self.phases.len() {
+        for (m, touching) in touching.iter_mut().enumerate() {
             if !self.active(state, &cells, m, geom) {
                 own_states.push(None);
                 continue;
@@ -374,7 +374,7 @@ impl PhysicsModule for MultiMaterial {
             let solver = self.phases[m].solver();
             let n = solver.components().len();
             let mut own = self.material_patch(state, m);
-            touching[m] = Some(ghost::fill_stage(self, state, &material, m, geom, &mut own));
+            *touching = Some(ghost::fill_stage(self, state, &material, m, geom, &mut own));
             let mut own_rhs = Array4::zeros((n, shape.0, shape.1, shape.2));
             let mut own_fluxes = FaceFluxes::new(&valid, self.dim, n);
             solver.rhs(&own, geom, t, &mut own_rhs, &mut own_fluxes);
@@ -390,13 +390,12 @@ impl PhysicsModule for MultiMaterial {
         // Each level set m moves with m's velocity carried across its interface (SI eqs.
         // S3.2-S3.3): the velocity of m's own state, which outside m holds the stage's
         // ghost values, whose normal component is the star velocity of the interface's
-        // Riemann problem. Inside m within three cells of a contact with another material
-        // k (a cell of m beside one of k whose star state is one of contact, not of
-        // separation: [`contacts`]), k's ghost velocity instead: two level sets in contact then move with one field, the
-        // interface's, and no gap opens between them. Across a void gap each side moves
-        // with its own surface, so the gap can close.
-        //
-        // own_velocity: each active material's velocity on the valid cells.
+        // Riemann problem. Inside m within three cells of a contact with another
+        // material k (a cell of m beside one of k whose star state is one of contact, not
+        // of separation: [`contacts`]), k's ghost velocity instead: two level sets in
+        // contact then move with one field, the interface's, and no gap opens between
+        // them. Across a void gap, or where the materials separate, each side moves with
+        // its own surface, so a gap can open and close.
         let data = state.data.as_slice().expect("contiguous");
         let band = ghost_reach(self) as f64 * self.dx_min(geom);
         let touching = contacts(&material, &touching, &cells, valid, self.dim, ghost_reach(self));
