@@ -6,7 +6,7 @@
 //! binder's sound speed), so 1 um from the wall the pulse lasts within 2 % of 5 ns.
 
 use amr::plotfile::read_plotfile;
-use verification::harness::{composite_field_1d, mean_over, run};
+use verification::harness::{composite_field_1d, input, mean_over, plot_field, run};
 
 const UP: f64 = 500.0;
 const DURATION: f64 = 5e-9;
@@ -79,4 +79,24 @@ fn the_pulse_lasts_its_duration() {
         "the pulse lasts {duration:e} s"
     );
     assert!(after.abs() < 0.05 * UP, "u = {after} m/s after the pulse");
+}
+
+/// The pulse face on a block of the multi-material module (Estane as its one material,
+/// the setup B of the paper without the crystal) drives what it drives in the solid
+/// module: the velocity profile at 12 ns within 1e-6 of the pulse velocity.
+#[test]
+fn the_pulse_drives_a_multi_material_block_as_it_drives_a_solid() {
+    let solid = run("verification/shock_pulse_1d.ron", "pulse-solid", &[]);
+    let text = std::fs::read_to_string(input("verification/shock_pulse_1d.ron"))
+        .unwrap()
+        .replace(
+            r#"physics: Solid(material: "estane"),"#,
+            r#"physics: MultiMaterial(materials: [(name: "estane", model: Solid(material: "estane"))]),"#,
+        );
+    let multi = verification::harness::run_text("pulse-multi", &text);
+    assert_eq!(multi.summary.final_time, solid.summary.final_time);
+    let (a, b) = (plot_field(&solid, 0, "x_velocity"), plot_field(&multi, 0, "x_velocity"));
+    let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    eprintln!("pulse into a multi-material block: largest velocity difference from the solid module {worst:.2e} m/s");
+    assert!(worst < 1e-6 * 500.0);
 }

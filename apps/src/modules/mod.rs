@@ -158,15 +158,28 @@ pub type WallVelocity = Arc<dyn Fn(f64) -> Option<f64> + Send + Sync>;
 /// kinetic energy changed with it (Toro's moving reflecting boundary, sec. 6.3.3 of
 /// "Riemann Solvers and Numerical Methods for Fluid Dynamics").
 pub fn piston(dim: usize, wall: WallVelocity) -> BoundaryCondition {
+    piston_of_blocks(dim, wall, vec![0])
+}
+
+/// [`piston`] for a state made of several such blocks, each starting at one of
+/// `firsts` (the materials of the multi-material module); a block without positive
+/// density (no state to move) is left as mirrored.
+pub fn piston_of_blocks(dim: usize, wall: WallVelocity, firsts: Vec<usize>) -> BoundaryCondition {
     BoundaryCondition::Moving(Arc::new(move |t, d, state| {
         let Some(velocity) = wall(t) else {
             return false;
         };
-        let rho = state[0];
-        let momentum = state[1 + d];
-        let moved = momentum + 2.0 * velocity * rho;
-        state[1 + d] = moved;
-        state[dim + 1] += 0.5 * (moved * moved - momentum * momentum) / rho;
+        for &first in &firsts {
+            let block = &mut state[first..];
+            let rho = block[0];
+            if !(rho > 0.0 && rho.is_finite()) {
+                continue;
+            }
+            let momentum = block[1 + d];
+            let moved = momentum + 2.0 * velocity * rho;
+            block[1 + d] = moved;
+            block[dim + 1] += 0.5 * (moved * moved - momentum * momentum) / rho;
+        }
         true
     }))
 }

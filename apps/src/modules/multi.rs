@@ -145,11 +145,6 @@ impl ModuleDeck for MultiDeck<'_> {
         Some(self.materials.iter().map(|m| m.name.clone()).collect())
     }
 
-    /// Not yet: each material's ghost values at the wall would need its own mirror.
-    fn has_moving_walls(&self) -> bool {
-        false
-    }
-
     /// A region or background of `void`: no material, every level set positive there.
     fn has_void(&self) -> bool {
         true
@@ -240,6 +235,13 @@ impl Module for MultiModule {
         self.solids[self.index(material)]
             .as_ref()
             .map(|m| pressure_at_temperature(m, rho, temperature))
+    }
+
+    /// Each material's state is moved as the single-material modules move theirs; the
+    /// level sets are mirrored (the wall is no interface).
+    fn moving_wall(&self, wall: super::WallVelocity) -> Option<BoundaryCondition> {
+        let firsts = (0..self.names.len()).map(|m| self.multi.offset(m)).collect();
+        Some(super::piston_of_blocks(self.multi.dim(), wall, firsts))
     }
 
     fn inflow(&self, _points: &[TimedState]) -> BoundaryCondition {
