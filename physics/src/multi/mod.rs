@@ -426,16 +426,24 @@ impl PhysicsModule for MultiMaterial {
                             .filter(|&k| touching[o] & (1 << k) != 0 && own_states[k].is_some())
                             .min_by(|&a, &b| phi(a, o).total_cmp(&phi(b, o)))
                     })
-                    .flatten();
+                    .flatten()
+                    .filter(|&k| phi(k, o) < band);
                 // Beyond the band outside m its state holds no ghost values to speak of:
                 // there the velocity of the material present moves phi_m (still far from
-                // its zero), and void none.
+                // its zero), and void none; so does it where a ghost velocity is not a
+                // number.
+                let present = (material[o] >= 0).then_some(material[o] as usize);
                 let source = match contact {
                     Some(k) => Some(k),
                     None if phi(m, o) < band => Some(m),
-                    None => (material[o] >= 0).then_some(material[o] as usize),
+                    None => present,
                 };
-                let v_o = source.and_then(|k| own_velocity[k].as_ref()).map_or([0.0; 3], |v| v[o]);
+                let velocity_of =
+                    |k: Option<usize>| k.and_then(|k| own_velocity[k].as_ref()).map_or([0.0; 3], |v| v[o]);
+                let mut v_o = velocity_of(source);
+                if v_o.iter().any(|v| !v.is_finite()) {
+                    v_o = velocity_of(present);
+                }
                 for (d, v) in velocity.iter_mut().enumerate() {
                     v[o] = v_o[d];
                 }
