@@ -76,16 +76,44 @@ pub fn fill_stage(
     let stencil = own_stencil(module, m);
     let (values, touching) = fill_material(module, state, &cells, material, m, geom, reach, reach - stencil);
     let region = grown(state.valid, module.dim, stencil);
-    store(
-        module,
-        m,
-        &values,
-        &cells,
-        region,
-        own.data.as_slice_mut().expect("contiguous"),
-        0,
-    );
+    let data = own.data.as_slice_mut().expect("contiguous");
+    store(module, m, &values, &cells, region, data, 0);
+    quieten(module, m, &values, material, &cells, region, data);
     touching
+}
+
+/// Replaces material m's old values on the cells of `region` outside m that the stage's
+/// ghost values did not reach (beside a corner or a thin feature, where the normal
+/// gives no upwind neighbour) with its quiet state where they are not a state it can
+/// hold: the solver's stencil reads them, and values its own steps have left there,
+/// far from any interface condition, can be anything.
+fn quieten(
+    module: &MultiMaterial,
+    m: usize,
+    values: &[Option<PhaseState>],
+    material: &[i32],
+    cells: &Cells,
+    region: IndexBox,
+    data: &mut [f64],
+) {
+    let phase = &*module.phases[m];
+    let n = phase.solver().components().len();
+    let mut u = vec![0.0; n];
+    for (_, o) in cells.each(region) {
+        if values[o].is_some() || material[o] == m as i32 {
+            continue;
+        }
+        for (c, v) in u.iter_mut().enumerate() {
+            *v = data[c * cells.len + o];
+        }
+        if u.iter().all(|v| v.is_finite()) && phase.admissible(&phase.state(&u)) {
+            continue;
+        }
+        phase.conserved(&phase.quiet(), &mut u);
+        for (c, v) in u.iter().enumerate() {
+            data[c * cells.len + o] = *v;
+        }
+    }
 }
 
 /// How far material m's solver reads beyond the valid cells.

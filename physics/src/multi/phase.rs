@@ -136,6 +136,10 @@ pub trait Phase: Send + Sync {
     /// real), so that the extension of ghost values can refuse to average into one that
     /// is not.
     fn admissible(&self, w: &PhaseState) -> bool;
+
+    /// A state at rest the material can hold (its ambient state), for a ghost cell
+    /// that no star state or extension reached and whose old value is not admissible.
+    fn quiet(&self) -> PhaseState;
 }
 
 /// A stiffened gas (ideal gas when p_inf = 0) with the Euler module as its solver.
@@ -205,6 +209,15 @@ impl Phase for GasPhase {
 
     fn admissible(&self, w: &PhaseState) -> bool {
         w.rho > 0.0 && w.p + self.gas.p_inf > 0.0 && w.rho.is_finite() && w.p.is_finite()
+    }
+
+    /// Unit density at atmospheric pressure.
+    fn quiet(&self) -> PhaseState {
+        PhaseState::of(&Primitive {
+            rho: 1.0,
+            velocity: [0.0; 3],
+            p: 1e5,
+        })
     }
 }
 
@@ -315,5 +328,19 @@ impl Phase for SolidPhase {
         }
         let e = self.solid.material().eos.energy(w.rho, w.p);
         e.is_finite() && self.solid.longitudinal_sound_speed_sq(w.rho, e, w.p).0 > 0.0
+    }
+
+    /// The EOS's reference state, stress-free, unreacted.
+    fn quiet(&self) -> PhaseState {
+        let eos = &self.solid.material().eos;
+        let mut w = PhaseState::of(&Primitive {
+            rho: eos.reference_density(),
+            velocity: [0.0; 3],
+            p: eos.reference_pressure(),
+        });
+        if self.solid.layout().nspecies > 0 {
+            w.extra[5] = 1.0;
+        }
+        w
     }
 }
