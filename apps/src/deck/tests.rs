@@ -231,7 +231,7 @@ fn void_pulse_and_multi_material_settings_are_refused_by_field() {
         (
             "interface_gas_gas.ron",
             "lo: Outflow, hi: Outflow",
-            "lo: Pulse(velocity: 1.0, duration: 1e-5), hi: Outflow",
+            r#"lo: Inflow([(time: 0.0, state: (material: "left", density: 1.0, velocity: [0.0], pressure: 1e5))]), hi: Outflow"#,
             "boundaries.x.lo",
         ),
         (
