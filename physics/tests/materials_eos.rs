@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use physics::materials::eos::{
-    BirchMurnaghan, ColdCurve, Eos, EosModel, Gruneisen, IdealGas, MieGruneisen, StiffenedGas, Tension,
+    BirchMurnaghan, ColdCurve, Eos, EosModel, Expansion, Gruneisen, IdealGas, MieGruneisen, StiffenedGas, Tension,
 };
 use physics::materials::load_material;
 
@@ -61,6 +61,7 @@ fn all_models() -> Vec<(&'static str, EosModel)> {
                 k0_prime: 9.8,
                 gruneisen: Gruneisen::Constant(1.1),
                 e0: 0.0,
+                expansion: Expansion::Extrapolated,
             }),
         ),
         (
@@ -71,6 +72,18 @@ fn all_models() -> Vec<(&'static str, EosModel)> {
                 k0_prime: 9.8,
                 gruneisen: Gruneisen::LinearInVolume { a: 0.0, b: 0.9 },
                 e0: 1.0e4,
+                expansion: Expansion::Extrapolated,
+            }),
+        ),
+        (
+            "bm-spinodal",
+            EosModel::BirchMurnaghan(BirchMurnaghan {
+                rho0: 1900.0,
+                k0: 13.34e9,
+                k0_prime: 9.8,
+                gruneisen: Gruneisen::Constant(1.1),
+                e0: 0.0,
+                expansion: Expansion::Spinodal,
             }),
         ),
         ("hmx.ron", material_eos("hmx")),
@@ -265,6 +278,7 @@ fn birch_murnaghan_matches_eq_s2_11_by_hand() {
         k0_prime: 9.8,
         gruneisen: Gruneisen::Constant(1.1),
         e0: 0.0,
+        expansion: Expansion::Extrapolated,
     };
     let x: f64 = 1.3;
     let expected =
@@ -276,4 +290,108 @@ fn birch_murnaghan_matches_eq_s2_11_by_hand() {
     let e = bm.cold_energy(rho) + 2.0e5;
     let p = bm.pressure(rho, e);
     assert!(((p - got) - 1.1 * rho * 2.0e5).abs() < 1e-6 * p);
+}
+
+/// hmx_epp's Birch-Murnaghan EOS, extrapolated (as in its file) or held at the spinodal.
+fn hmx_epp_bm(expansion: Expansion) -> BirchMurnaghan {
+    match material_eos("hmx_epp") {
+        EosModel::BirchMurnaghan(bm) => BirchMurnaghan { expansion, ..bm },
+        other => panic!("hmx_epp is Birch-Murnaghan, not {}", other.kind()),
+    }
+}
+
+/// Eq. S2.11 in expansion for hmx_epp (K0 = 13.34 GPa, K0' = 9.8), against closed
+/// forms derived in the module docs of `birch_murnaghan.rs`: the spinodal at
+/// `x^(2/3) = z_s`, the largest root of `9 xi z^2 + 7 (1 - 2 xi) z - 5 (1 - xi)`
+/// (`xi = 4.35`: `z_s = (53.9 + sqrt(282.24)) / 78.3`), `p_c = 0` at
+/// `x = (1 - 1/xi)^(3/2)`, `e_c(0) = -9 K0 (K0' - 6) / (16 rho0)`; and the end state of
+/// the hydrodynamic hot spot (tests/tests/hot_spot.rs: 4700.5 K at 659.3 kg/m^3,
+/// 9.969 GPa) is this EOS's pressure, `p_c + Gamma rho Cv (T - T0 x^Gamma)`.
+#[test]
+fn birch_murnaghan_in_expansion_has_a_second_branch_at_positive_pressure() {
+    let bm = hmx_epp_bm(Expansion::Extrapolated);
+    let (rho0, k0) = (bm.rho0, bm.k0);
+    let xi: f64 = 0.75 * (bm.k0_prime - 4.0);
+    let q = |z: f64| 9.0 * xi * z * z + 7.0 * (1.0 - 2.0 * xi) * z - 5.0 * (1.0 - xi);
+    let z_s = (-7.0 * (1.0 - 2.0 * xi) + (49.0 - 16.0 * xi + 16.0 * xi * xi).sqrt()) / (18.0 * xi);
+    assert!(q(z_s).abs() < 1e-12, "z_s is a root");
+    let rho_s = bm.spinodal_density().expect("a spinodal");
+    assert!((rho_s - rho0 * z_s.powf(1.5)).abs() < 1e-9 * rho0, "{rho_s}");
+    // 1630.2 kg/m^3 at -0.870 GPa, a minimum with zero slope (1e-6 of K0/rho0).
+    assert!((rho_s - 1630.2).abs() < 0.1, "spinodal {rho_s}");
+    let (p_s, slope) = bm.cold_curve(rho_s);
+    assert!((p_s + 0.870e9).abs() < 1e6, "spinodal pressure {p_s}");
+    assert!(slope.abs() < 1e-6 * k0 / rho0, "slope {slope}");
+    // Below it the loop: dp_c/drho < 0 down to the second extremum, a maximum.
+    let z_max = (-7.0 * (1.0 - 2.0 * xi) - (49.0 - 16.0 * xi + 16.0 * xi * xi).sqrt()) / (18.0 * xi);
+    let rho_max = rho0 * z_max.powf(1.5);
+    assert!((rho_max - 619.8).abs() < 0.1, "{rho_max}");
+    for rho in [700.0, 1000.0, 1300.0, 1600.0] {
+        assert!(bm.cold_curve(rho).1 < 0.0, "unstable at {rho}");
+    }
+    let p_max = bm.cold_pressure(rho_max);
+    assert!((p_max - 2.098e9).abs() < 1e6, "second maximum {p_max}");
+    let rho_zero = rho0 * (1.0 - 1.0 / xi).powf(1.5);
+    assert!(bm.cold_pressure(rho_zero).abs() < 1e-12 * k0);
+    assert!((rho_zero - 1284.0).abs() < 0.1, "{rho_zero}");
+    assert!(bm.cold_pressure(0.99 * rho_zero) > 0.0);
+    // The cold energy peaks there (de_c/drho = p_c/rho^2 = 0) and falls to e_c(0).
+    assert!((bm.cold_energy(rho_zero) - 0.1392e6).abs() < 1e2);
+    let e_floor = -9.0 * k0 * (bm.k0_prime - 6.0) / (16.0 * rho0);
+    assert!((e_floor + 15.01e6).abs() < 0.01e6, "{e_floor}");
+    assert!((bm.cold_energy(1e-9 * rho0) - e_floor).abs() < 1e-5 * e_floor.abs());
+    // The hot spot's end state beside the wall.
+    let (rho, t, gamma, cv, t0) = (659.3, 4700.5, 1.1, 2359.0, 298.0);
+    let x: f64 = rho / rho0;
+    let by_hand = bm.cold_pressure(rho) + gamma * rho * cv * (t - t0 * x.powf(gamma));
+    let e = bm.cold_energy(rho) + cv * (t - t0 * x.powf(gamma));
+    let p = bm.pressure(rho, e);
+    assert!((p - by_hand).abs() < 1e-9 * p, "{p} vs {by_hand}");
+    assert!((p - 9.969e9).abs() < 0.01e9, "end state {p}");
+}
+
+/// [`Expansion::Spinodal`]: eq. S2.11 untouched above the spinodal; below it
+/// `p_c = p_s` (monotone, continuous in value and slope) and
+/// `e_c = e_c(rho_s) + p_s (1/rho_s - 1/rho)`, so the cold energy rises in expansion
+/// instead of falling to -15 MJ/kg, and cold HMX at 350 K keeps a real sound speed
+/// where the extrapolated curve's is imaginary.
+#[test]
+fn the_spinodal_expansion_holds_the_cold_curve_at_its_minimum() {
+    let ext = hmx_epp_bm(Expansion::Extrapolated);
+    let held = hmx_epp_bm(Expansion::Spinodal);
+    let rho_s = held.spinodal_density().unwrap();
+    let (p_s, _) = ext.cold_curve(rho_s);
+    for rho in [1700.0, 1900.0, 2500.0] {
+        assert_eq!(held.cold_curve(rho), ext.cold_curve(rho));
+        assert_eq!(held.cold_energy(rho), ext.cold_energy(rho));
+    }
+    // Continuity at rho_s: value (1e-12 of K0) and the slope's zero (1e-6 of K0/rho0).
+    let (below, above) = (
+        held.cold_curve(rho_s * (1.0 - 1e-12)),
+        held.cold_curve(rho_s * (1.0 + 1e-12)),
+    );
+    assert!((below.0 - above.0).abs() < 1e-12 * held.k0);
+    assert!((below.1 - above.1).abs() < 1e-6 * held.k0 / held.rho0);
+    let e_s = ext.cold_energy(rho_s);
+    assert!((held.cold_energy(rho_s * (1.0 - 1e-12)) - e_s).abs() < 1e-9 * e_s.abs());
+    let mut previous = e_s;
+    for rho in [1600.0, 1284.0, 1000.0, 620.0, 300.0, 100.0] {
+        let (p, slope) = held.cold_curve(rho);
+        assert_eq!((p, slope), (p_s, 0.0), "held at {rho}");
+        let e = held.cold_energy(rho);
+        let expected = e_s + p_s * (1.0 / rho_s - 1.0 / rho);
+        assert!((e - expected).abs() < 1e-9 * expected.abs(), "{rho}: {e} vs {expected}");
+        assert!(
+            e > previous,
+            "{rho}: the cold energy rises in expansion, {e} after {previous}"
+        );
+        previous = e;
+        // Cold HMX at 350 K: e - e_c = Cv (350 K - T0 x^Gamma).
+        let thermal = 2359.0 * (350.0 - 298.0 * (rho / 1900.0f64).powf(1.1));
+        let c2 = |eos: &BirchMurnaghan| eos.sound_speed_squared(rho, eos.cold_energy(rho) + thermal);
+        assert!(c2(&held) > 0.0, "{rho}: held c^2 = {}", c2(&held));
+        if (700.0..1600.0).contains(&rho) {
+            assert!(c2(&ext) < 0.0, "{rho}: extrapolated c^2 = {}", c2(&ext));
+        }
+    }
 }

@@ -52,6 +52,7 @@
 //! against size; their table was not found in the sources searched, so there is no
 //! comparison with it here.
 
+use physics::materials::eos::Eos;
 use physics::materials::load_material;
 use physics::materials::thermal::SpecificHeat;
 use verification::harness::{input, plot_field, run_text};
@@ -125,22 +126,30 @@ fn bracket_of(slab: &Slab, dt: f64, hottest: f64) -> (f64, f64) {
 
 /// hmx_epp's material text with the thermal pressure and the strength switched off.
 fn constant_density_hmx() -> String {
+    let material = inline_hmx(false, |text| {
+        text.replace("gruneisen: Constant(1.1)", "gruneisen: Constant(1.0e-9)")
+            .replace("k0: 13.34275e9", "k0: 1.0e6")
+    });
+    assert!(material.contains("Constant(1.0e-9)") && material.contains("k0: 1.0e6") && !material.contains("strength"));
+    material
+}
+
+/// hmx_epp's material text written inline in a deck, comments dropped, after `edit`,
+/// with or without its strength.
+fn inline_hmx(strength: bool, edit: impl Fn(&str) -> String) -> String {
     let text = std::fs::read_to_string(input("materials/hmx_epp.ron")).unwrap();
     let mut out = String::new();
     let mut skipping = 0i32;
     for line in text.lines() {
         let code = line.split("//").next().unwrap_or("");
-        if skipping > 0 || code.trim_start().starts_with("strength:") {
+        if skipping > 0 || (!strength && code.trim_start().starts_with("strength:")) {
             skipping += code.matches('(').count() as i32 - code.matches(')').count() as i32;
             continue;
         }
         out.push_str(code);
         out.push('\n');
     }
-    let replaced = out
-        .replace("gruneisen: Constant(1.1)", "gruneisen: Constant(1.0e-9)")
-        .replace("k0: 13.34275e9", "k0: 1.0e6");
-    assert!(replaced.contains("Constant(1.0e-9)") && replaced.contains("k0: 1.0e6") && !replaced.contains("strength"));
+    let replaced = edit(&out);
     // The material file's newtype variants take their struct bare (the loader's
     // `unwrap_newtypes`); a deck writes them with their own parentheses.
     let body = double_parentheses(&double_parentheses(&replaced, "BirchMurnaghan("), "Table(");
@@ -332,4 +341,138 @@ fn check_verdicts(what: &str, cold: (f64, f64), hot: (f64, f64)) {
         hot.0,
         hot.1
     );
+}
+
+/// The slab hot spot with hydrodynamics: `material` (a material name in quotes or an
+/// inline material) itself, strength and Grüneisen pressure on, the far face `far`.
+fn hydro_deck(material: &str, hot: f64, cells: usize, far: &str, final_time: f64) -> String {
+    format!(
+        r#"(
+    title: "1-D hot spot in HMX at {hot} K with hydrodynamics",
+    geometry: (cells: [{cells}], prob_lo: [0.0], prob_hi: [{LENGTH:e}]),
+    boundaries: (x: (lo: Reflecting, hi: {far})),
+    amr: (max_grid_size: {cells}, blocking_factor: 4),
+    time: (final_time: {final_time:e}, cfl: 0.5),
+    physics: Solid(material: {material}, reaction: (), conduction: true),
+    initial: Regions(
+        background: (material: "hmx_epp", density: {DENSITY}, velocity: [0.0], temperature: {COLD}),
+        regions: [(shape: Box(lo: [-1.0], hi: [{HALF_WIDTH:e}]),
+                   state: (material: "hmx_epp", density: {DENSITY}, velocity: [0.0], temperature: {hot}))],
+    ),
+    output: (plot_initial: false),
+)"#
+    )
+}
+
+/// The hydrodynamic run of the module docs, explained (measured figures there):
+/// hmx_epp's Birch-Murnaghan cold curve, extrapolated into expansion, has a second
+/// branch at positive cold pressure below 1284 kg/m^3
+/// (physics/tests/materials_eos.rs), and the 1000 K hot spot, whose isentrope never
+/// falls below 1.37 GPa on the solid branch, boils onto it within 0.3 ns; the front
+/// then runs through the cold HMX, and by 3 ns all cells but one or two are on that
+/// branch, at a positive cold pressure. Held at its spinodal (`expansion: Spinodal`) the cold
+/// curve has no such branch: the hot layer unloads along its isentrope
+/// (`T = T_hs (rho/rho0)^Gamma`, 3 % for the endothermic first step and conduction)
+/// and the cold HMX stays solid. With the outflow far face the boiled domain then
+/// takes mass and energy in through that face (what the domain holds rises while
+/// nothing else adds to it); with a reflecting face the total with the chemical
+/// energy is conserved to rounding.
+#[test]
+#[ignore = "four hydrodynamic runs of 3 to 30 ns, about a minute in release"]
+fn with_hydrodynamics_the_hot_spot_boils_onto_the_expanded_branch_of_the_cold_curve() {
+    const CELLS: usize = 64;
+    const HOT: f64 = 1000.0;
+    let named = "\"hmx_epp\"";
+    let held = inline_hmx(true, |text| {
+        let edited = text.replacen("e0: 0.0,", "e0: 0.0, expansion: Spinodal,", 1);
+        assert_ne!(edited, text, "hmx_epp's EOS has e0: 0.0");
+        edited
+    });
+    let material = load_material(&input("materials/hmx_epp.ron")).unwrap();
+    let rho0 = material.eos.reference_density();
+    let centre = |i: usize| (i as f64 + 0.5) * LENGTH / CELLS as f64;
+    let start = std::time::Instant::now();
+
+    // Extrapolated cold curve, 3 ns: every cell below rho0 where p_c > 0.
+    let ran = run_text(
+        "hot_spot_hydro_boils",
+        &hydro_deck(named, HOT, CELLS, "Outflow", 3.0e-9),
+    );
+    let rho = plot_field(&ran, 0, "density");
+    let p = plot_field(&ran, 0, "pressure");
+    let on_branch = rho
+        .iter()
+        .filter(|&&r| r < rho0 && material.eos.cold_pressure(r) > 0.0)
+        .count();
+    eprintln!(
+        "extrapolated, 3 ns: {on_branch} of {CELLS} cells on the expanded branch; density {:.0} to {:.0} kg/m^3, \
+         pressure {:.2} to {:.2} GPa",
+        rho.iter().copied().fold(f64::MAX, f64::min),
+        rho.iter().copied().fold(f64::MIN, f64::max),
+        p.iter().copied().fold(f64::MAX, f64::min) * 1e-9,
+        p.iter().copied().fold(f64::MIN, f64::max) * 1e-9
+    );
+    // Not quite every cell: the two branches coexist at one pressure, and a cell or two
+    // can be left on the solid one (the second cell here, at 1806 kg/m^3).
+    assert!(on_branch >= CELLS - 2, "cells on the expanded branch: {rho:?}");
+    assert!(rho[0] < 0.2 * rho0, "the hot layer at {} kg/m^3", rho[0]);
+
+    // Held at the spinodal, 3 ns: the cold HMX stays solid, the layer is isentropic.
+    let ran = run_text("hot_spot_hydro_held", &hydro_deck(&held, HOT, CELLS, "Outflow", 3.0e-9));
+    let rho = plot_field(&ran, 0, "density");
+    let t = plot_field(&ran, 0, "temperature");
+    let gamma = 1.1;
+    let isentrope = HOT * (rho[0] / rho0).powf(gamma);
+    eprintln!(
+        "held at the spinodal, 3 ns: the layer at {:.0} kg/m^3 and {:.1} K (isentrope {isentrope:.1} K)",
+        rho[0], t[0]
+    );
+    for (i, &r) in rho.iter().enumerate().filter(|&(i, _)| centre(i) > 3.0e-7) {
+        assert!(r > 0.95 * rho0, "cell {i} at {r} kg/m^3");
+    }
+    assert!(
+        (t[0] - isentrope).abs() < 0.03 * isentrope,
+        "{} K vs {isentrope} K",
+        t[0]
+    );
+
+    // Extrapolated, 30 ns, outflow and reflecting far faces: the totals.
+    for far in ["Outflow", "Reflecting"] {
+        let ran = run_text(
+            &format!("hot_spot_hydro_{far}"),
+            &hydro_deck(named, HOT, CELLS, far, 3.0e-8),
+        );
+        let solid = ran.physics.solid().expect("a solid deck");
+        let l = *solid.layout();
+        let h = solid.material().reaction.as_ref().unwrap().species_enthalpies();
+        let total = |v: &[f64]| v[l.energy] + (0..4).map(|j| h[j] * v[l.species + j]).sum::<f64>();
+        let (first, last) = (&ran.integrals[0], ran.integrals.last().unwrap());
+        let least = |f: &dyn Fn(&[f64]) -> f64| ran.integrals.iter().map(|v| f(v)).fold(f64::MAX, f64::min);
+        let (least_mass, least_total) = (least(&|v| v[0]), least(&total));
+        eprintln!(
+            "{far}, 30 ns: mass {:.4e} -> least {least_mass:.4e} -> {:.4e} kg/m^2; total energy {:.1} -> least \
+             {least_total:.1} -> {:.1} J/m^2; first cell {:.0} kg/m^3",
+            first[0],
+            last[0],
+            total(first),
+            total(last),
+            plot_field(&ran, 0, "density")[0]
+        );
+        if far == "Outflow" {
+            assert!(last[0] > 1.04 * least_mass, "mass comes back in");
+            assert!(total(last) > 1.3 * least_total, "energy comes in");
+        } else {
+            // Rounding over 4e4 steps.
+            let worst = |f: &dyn Fn(&[f64]) -> f64| {
+                ran.integrals
+                    .iter()
+                    .map(|v| ((f(v) - f(first)) / f(first)).abs())
+                    .fold(0.0, f64::max)
+            };
+            let (mass_drift, total_drift) = (worst(&|v| v[0]), worst(&total));
+            eprintln!("{far}: drifts of mass {mass_drift:.1e}, of the total energy {total_drift:.1e}");
+            assert!(mass_drift < 1e-10 && total_drift < 1e-10);
+        }
+    }
+    eprintln!("{:.1} s", start.elapsed().as_secs_f64());
 }

@@ -13,6 +13,25 @@
 //! of this EOS is the isentrope through the ambient state, whose temperature rises
 //! under compression as `dT/T = Gamma drho/rho`
 //! ([`Eos::reference_temperature_ratio`]).
+//!
+//! In expansion eq. S2.11 is an extrapolation of a finite-strain fit to compression,
+//! and for `K0' > 4` it fails badly. With `y = x^(1/3)`,
+//! `dp_c/dy = 3/2 K0 y^4 q(x^(2/3))`, `q(z) = 9 xi z^2 + 7 (1 - 2 xi) z - 5 (1 - xi)`,
+//! `xi = 3/4 (K0' - 4)` (differentiate `xi y^9 + (1 - 2 xi) y^7 - (1 - xi) y^5`), so the
+//! cold pressure has its minimum (the spinodal) at the largest root `z_s < 1` of `q`;
+//! below it `dp_c/drho < 0` (a mechanically unstable, van der Waals-like loop), `p_c`
+//! changes sign where the bracket vanishes, `x^(2/3) = 1 - 1/xi`, and rises to a
+//! second maximum at the other root of `q`: an expanded "phase" at positive pressure
+//! whose cold energy falls without a floor to `e_c(0) = -9 K0 (K0' - 6) / (16 rho0)`.
+//! For hmx_epp (`K0' = 9.8`): spinodal at 1630 kg/m^3 and -0.870 GPa, `p_c = 0` at
+//! 1284 kg/m^3 (where `e_c` peaks at 0.139 MJ/kg), `p_c` = 2.10 GPa at 620 kg/m^3 and
+//! `e_c(0)` = -15.0 MJ/kg, 2.6 times the 5.86 MJ/kg of Tarver's complete reaction
+//! (the hydrodynamic hot spot of tests/tests/hot_spot.rs falls onto that branch).
+//! [`Expansion::Spinodal`] removes the loop: below the spinodal density `rho_s` the
+//! cold pressure stays at its minimum `p_s` (continuous in value and slope, as the
+//! tensile cutoff of the Mie-Gruneisen EOS's eq. (4) "sustains no further tension"),
+//! with `e_c = e_c(rho_s) + p_s (1/rho_s - 1/rho)` (eq. S1.8 integrated over the
+//! constant pressure), so the reference curve is still an isentrope.
 
 use serde::{Deserialize, Serialize};
 
@@ -83,6 +102,28 @@ pub struct BirchMurnaghan {
     /// Reference specific internal energy `e0`, J/kg.
     #[serde(default)]
     pub e0: f64,
+    /// The cold curve below the spinodal (see the module docs); default
+    /// [`Expansion::Extrapolated`], eq. S2.11 at every density.
+    #[serde(default, skip_serializing_if = "Expansion::is_extrapolated")]
+    pub expansion: Expansion,
+}
+
+/// The cold curve in expansion (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Expansion {
+    /// Eq. S2.11 at every density, as in the paper: for `K0' > 4` its loop below the
+    /// spinodal and its expanded branch at positive pressure included.
+    #[default]
+    Extrapolated,
+    /// Below the spinodal density the cold pressure is held at its minimum.
+    Spinodal,
+}
+
+impl Expansion {
+    /// Whether this is the default (kept out of serialized material text).
+    pub fn is_extrapolated(&self) -> bool {
+        *self == Expansion::Extrapolated
+    }
 }
 
 impl BirchMurnaghan {
@@ -107,8 +148,60 @@ impl BirchMurnaghan {
         Ok(())
     }
 
-    /// Cold pressure (eq. S2.11) and its density derivative.
+    /// Density of the spinodal, the minimum of eq. S2.11's cold pressure below `rho0`:
+    /// `rho0 z_s^(3/2)` with `z_s` the largest root below 1 of
+    /// `q(z) = 9 xi z^2 + 7 (1 - 2 xi) z - 5 (1 - xi)` (module docs). `q(1) = 2 > 0` and
+    /// the discriminant `49 - 16 xi + 16 xi^2` is positive for every `xi`; `None` only
+    /// if no root lies in (0, 1).
+    pub fn spinodal_density(&self) -> Option<f64> {
+        let xi = 0.75 * (self.k0_prime - 4.0);
+        let (a, b, c) = (9.0 * xi, 7.0 * (1.0 - 2.0 * xi), -5.0 * (1.0 - xi));
+        let roots = if a.abs() < 1e-12 {
+            [-c / b, f64::NAN]
+        } else {
+            let sq = (b * b - 4.0 * a * c).sqrt();
+            [(-b + sq) / (2.0 * a), (-b - sq) / (2.0 * a)]
+        };
+        roots
+            .into_iter()
+            .filter(|z| *z > 0.0 && *z < 1.0)
+            .reduce(f64::max)
+            .map(|z| self.rho0 * z.powf(1.5))
+    }
+
+    /// Where the cold curve is held below the spinodal: its density, pressure and
+    /// eq. S2.11's cold energy there.
+    fn held_spinodal(&self) -> Option<(f64, f64, f64)> {
+        match self.expansion {
+            Expansion::Extrapolated => None,
+            Expansion::Spinodal => self.spinodal_density().map(|rho_s| {
+                (
+                    rho_s,
+                    self.extrapolated_cold_curve(rho_s).0,
+                    self.extrapolated_cold_energy(rho_s),
+                )
+            }),
+        }
+    }
+
+    /// Cold pressure and its density derivative: eq. S2.11, held at the spinodal below
+    /// it with [`Expansion::Spinodal`].
     pub fn cold_curve(&self, rho: f64) -> (f64, f64) {
+        match self.held_spinodal() {
+            Some((rho_s, p_s, _)) if rho < rho_s => (p_s, 0.0),
+            _ => self.extrapolated_cold_curve(rho),
+        }
+    }
+
+    /// `e_c` of eq. S2.11 (the closed form of eq. S1.8 for it).
+    fn extrapolated_cold_energy(&self, rho: f64) -> f64 {
+        let x23 = (rho / self.rho0).cbrt().powi(2);
+        let f = x23 - 1.0;
+        9.0 * self.k0 / (16.0 * self.rho0) * (f * f * f * self.k0_prime + f * f * (6.0 - 4.0 * x23))
+    }
+
+    /// Cold pressure of eq. S2.11 at every density, and its density derivative.
+    fn extrapolated_cold_curve(&self, rho: f64) -> (f64, f64) {
         let x = rho / self.rho0;
         let x13 = x.cbrt();
         let x23 = x13 * x13;
@@ -154,9 +247,11 @@ impl Eos for BirchMurnaghan {
         self.cold_curve(rho).0
     }
     fn cold_energy(&self, rho: f64) -> f64 {
-        let x23 = (rho / self.rho0).cbrt().powi(2);
-        let f = x23 - 1.0;
-        9.0 * self.k0 / (16.0 * self.rho0) * (f * f * f * self.k0_prime + f * f * (6.0 - 4.0 * x23))
+        match self.held_spinodal() {
+            // int_{rho_s}^{rho} p_s / r^2 dr (eq. S1.8 at constant p_c).
+            Some((rho_s, p_s, e_s)) if rho < rho_s => e_s + p_s * (1.0 / rho_s - 1.0 / rho),
+            _ => self.extrapolated_cold_energy(rho),
+        }
     }
     fn reference_temperature_ratio(&self, rho: f64) -> f64 {
         self.gruneisen.isentrope_temperature_ratio(rho / self.rho0)

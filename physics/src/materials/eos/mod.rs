@@ -15,7 +15,7 @@ mod ideal_gas;
 mod mie_gruneisen;
 mod stiffened_gas;
 
-pub use birch_murnaghan::{BirchMurnaghan, Gruneisen};
+pub use birch_murnaghan::{BirchMurnaghan, Expansion, Gruneisen};
 pub use ideal_gas::IdealGas;
 pub use mie_gruneisen::{ColdCurve, MieGruneisen, Tension};
 pub use stiffened_gas::StiffenedGas;
