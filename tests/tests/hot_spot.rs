@@ -24,15 +24,68 @@
 //! chemistry and conduction are the module's, but nothing moves, as in the reference.
 //! With hmx_epp's own Grüneisen parameter of 1.1 a hot spot at 1150 K holds
 //! `Gamma rho Cv (T_hs - T0)` = 4 GPa and unloads in `w / c` = 40 ps, long before it
-//! reacts (the heating time is nanoseconds); it then burns at nearly constant pressure,
-//! cooled by its expansion, which is another problem than the constant-density one
-//! that Tarver et al. solve. Not tested here: run once with hmx_epp itself (the same
-//! deck on 64 cells, outflow far face, about 2.5e5 acoustic steps, 70 s a run), the
-//! peak temperature at 200 ns was 4684 K from 1000 K, 4964 K from 1178.9 K, 4673 K
-//! from 1300 K and 882 K from 1500 K; from 1000 K the end state beside the wall is at
-//! 9.9 GPa and 660-810 kg/m^3, above the 3662 K of complete reaction at constant
-//! volume. That is not understood (not even the sign of the effect against the
-//! constant-density critical temperature), so it is no verdict on ignition.
+//! reacts (the heating time is nanoseconds), which is another problem than the
+//! constant-density one that Tarver et al. solve.
+//!
+//! With hydrodynamics (hmx_epp itself, strength on; 64 cells, outflow far face, about
+//! 2.5e5 acoustic steps, 70 s a run) the run is no verdict on ignition either, for two
+//! reasons outside the chemistry (measured below, and checked by the ignored
+//! `with_hydrodynamics_the_hot_spot_boils_onto_the_expanded_branch_of_the_cold_curve`).
+//! An earlier measurement gave peaks at 200 ns of 4684 K from 1000 K, 4964 K from
+//! 1178.9 K, 4673 K from 1300 K and 882 K from 1500 K, with the end state from 1000 K
+//! beside the wall at 9.9 GPa and 660-810 kg/m^3, above complete reaction at constant
+//! volume (`T_hs + 1400 cal/g / Cv` = 3483 K from 1000 K).
+//!
+//! 1. The cold curve. hmx_epp's eq. S2.11 (Birch-Murnaghan, `K0' = 9.8`) extrapolated
+//!    into expansion has a van der Waals-like loop (closed forms in the docs of
+//!    physics/src/materials/eos/birch_murnaghan.rs, checked in
+//!    physics/tests/materials_eos.rs): its spinodal is at 1630 kg/m^3 and -0.870 GPa,
+//!    `dp_c/drho < 0` from there down to 620 kg/m^3, where a second branch peaks at
+//!    +2.10 GPa (`p_c > 0` below 1284 kg/m^3), and the cold energy falls to -15.0 MJ/kg
+//!    as `rho -> 0`. The isentrope of HMX released from `T_hs` at 1900 kg/m^3,
+//!    `p = p_c(x) + Gamma rho0 Cv (T_hs - T0) x^(Gamma + 1)`, has its least pressure on
+//!    the solid branch at 1.37 GPa (x = 0.76) from 1000 K (-0.69 GPa from 350 K), so the
+//!    hot spot cannot unload there to the 0.26 GPa around it: within 0.3 ns it boils
+//!    onto the expanded branch (290 kg/m^3 at 2.0 GPa), and as the two branches coexist
+//!    at one pressure, a front at about 270 m/s converts the cold HMX behind the
+//!    compression wave (2030 kg/m^3 at 1.5 GPa) at that pressure to 280 kg/m^3: by
+//!    3 ns the whole 0.8 um is at 240-620 kg/m^3 and 1.5-2.4 GPa but for one cell left
+//!    on the solid branch (1806 kg/m^3). Without the chemistry the same (330-640
+//!    kg/m^3 and 1.4-2.7 GPa at 3 ns, 2 cells of 64 left at 1720 kg/m^3). The
+//!    EOS is consistent on that branch, and so is the temperature: the end state from
+//!    1000 K, 4700.5 K at 659.3 kg/m^3, is at `p_c` = 2.09 GPa plus
+//!    `Gamma rho Cv (T - T0 x^Gamma)` = 9.97 GPa, as measured; what is unphysical is the
+//!    branch itself (expanded HMX at a positive cold pressure).
+//! 2. The far face. An outflow (zero-gradient) face copies the last cell, so once the
+//!    flow there turns inwards the domain takes mass and energy in from a reservoir of
+//!    that cell's state. From 1000 K the domain's mass falls from 1.52e-3 to a least
+//!    2.2e-4 kg/m^2 (the boiling pushes it out) and comes back to 5.4e-4 by 30 ns and
+//!    6.9e-4 by 200 ns; the total with the chemical energy, `rho E + sum h_j rho Y_j`,
+//!    goes from 478 J/m^2 to a least -758 and back to 1830 J/m^2. With a reflecting far
+//!    face that total is conserved to 2e-12 (the reaction split conserves it by
+//!    construction) and the 1000 K hot spot quenches (891 K at 10 ns, 663 K at 200 ns)
+//!    though the cells beside the wall boil too.
+//!
+//! Hence the temperatures above the constant-volume bound: the bound holds only for
+//! material on which no work is done. Between 80 and 90 ns the HMX left in the domain
+//! (at 600-1000 K on the expanded branch by 24 ns) burns at 410-490 kg/m^3, the pressure
+//! rises from 4.7 to 9.8 GPa while 1.2e-4 kg/m^2 and 1170 J/m^2 come in through the
+//! face, and the hottest cell is compressed from 410 to 635 kg/m^3 and heated from 2824
+//! to 4762 K (the products' isentrope alone gives `(635/410)^1.1` = 1.62 times). None
+//! of it converges: on 128 cells the same deck quenches (799 K at 200 ns; the domain
+//! keeps 4e-4 kg/m^2), and the 1500 K run quenched where 1300 K ignited. Nor is it wall
+//! heating: the peak is at 106-144 nm (cells 9 to 12) and the first cell is at 3983 K.
+//! Held at its spinodal (`expansion: Spinodal`, [`physics::materials::eos::Expansion`]:
+//! `p_c` = -0.870 GPa below 1630 kg/m^3, no loop, `e_c` rising in expansion) the
+//! hot spot unloads along its isentrope to 1106 kg/m^3 and 543 K at 3 ns (the
+//! isentrope's `T_hs x^Gamma` is 551 K; the endothermic first step and conduction take
+//! the rest), the cold HMX stays solid, 8.6 % of the mass leaves through the far face,
+//! and it quenches (462 K at 190 ns).
+//!
+//! Reproduce: `amr run inputs/verification/hot_spot_hydro.ron` (the 64-cell run from
+//! 1000 K; `boundaries.x.hi=Reflecting` for the closed one, `geometry.cells=[128]
+//! amr.max_grid_size=128` for the finer), then `amr lineout --field density PLOTFILE`
+//! (or pressure, temperature, rho_Y_hmx, ...), summed over the cells for the totals.
 //!
 //! Measured (release, 2 cores shared; w = 0.1 um, T0 = 350 K, t_end = 200 ns):
 //! - reference, 256 cells and dt = 0.2 ns: quenches at 1165.6 K, ignites at 1168.8 K;
