@@ -66,21 +66,35 @@
 //!    construction) and the 1000 K hot spot quenches (891 K at 10 ns, 663 K at 200 ns)
 //!    though the cells beside the wall boil too.
 //!
-//! Hence the temperatures above the constant-volume bound: the bound holds only for
-//! material on which no work is done. Between 80 and 90 ns the HMX left in the domain
-//! (at 600-1000 K on the expanded branch by 24 ns) burns at 410-490 kg/m^3, the pressure
-//! rises from 4.7 to 9.8 GPa while 1.2e-4 kg/m^2 and 1170 J/m^2 come in through the
-//! face, and the hottest cell is compressed from 410 to 635 kg/m^3 and heated from 2824
-//! to 4762 K (the products' isentrope alone gives `(635/410)^1.1` = 1.62 times). None
-//! of it converges: on 128 cells the same deck quenches (799 K at 200 ns; the domain
-//! keeps 4e-4 kg/m^2), and the 1500 K run quenched where 1300 K ignited. Nor is it wall
-//! heating: the peak is at 106-144 nm (cells 9 to 12) and the first cell is at 3983 K.
+//! Hence the ignition, and the temperatures above the constant-volume bound: what
+//! ignites is not the hot spot but the whole boiled domain, heated by what came in.
+//! By 40 ns all of it is at 3.4 GPa, 560-800 kg/m^3 and 850-1020 K, its HMX turned to
+//! fragments (the endothermic first step); the slow exothermic steps heat it (4.0 GPa
+//! and 1120-1650 K at 70 ns) until it runs away beside the wall at 415-530 kg/m^3
+//! (2000-2800 K at 80 ns). Between 80 and 90 ns the rest burns, the pressure rises
+//! from 4.7 to 9.8 GPa while 1.2e-4 kg/m^2 and 1170 J/m^2 come in through the face,
+//! and the later burning compresses the cells that burnt first: the hottest from 415
+//! to 635 kg/m^3 and from 2777 to 4762 K (the products' isentrope alone multiplies
+//! `T` by `(635/415)^1.1` = 1.6). That is work done on burnt material, which the
+//! constant-volume bound leaves out. None of it converges or is monotone in `T_hs`:
+//! on 128 cells the same deck quenches (799 K at 200 ns; the domain keeps
+//! 4e-4 kg/m^2), on 256 cells it ignites sooner and hotter (5526 K and 13.3 GPa at
+//! 60 ns, with 1.1e-3 kg/m^2 and 3260 J/m^2 in the domain), and from 1500 K (64 cells) the boiled domain stays at 830-880 K and
+//! 3.2 GPa to 200 ns (881.8 K, the earlier 882 K) while less energy comes in (89 to
+//! 408 J/m^2 from 20 to 200 ns). Nor is it wall heating: from 1000 K the peak is at
+//! 119-144 nm from 100 ns on (the 10th to 12th cell), and the first cell ends at 3983 K.
+//!
 //! Held at its spinodal (`expansion: Spinodal`, [`physics::materials::eos::Expansion`]:
 //! `p_c` = -0.870 GPa below 1630 kg/m^3, no loop, `e_c` rising in expansion) the
 //! hot spot unloads along its isentrope to 1106 kg/m^3 and 543 K at 3 ns (the
 //! isentrope's `T_hs x^Gamma` is 551 K; the endothermic first step and conduction take
 //! the rest), the cold HMX stays solid, 8.6 % of the mass leaves through the far face,
-//! and it quenches (462 K at 190 ns).
+//! and it quenches (462 K at 190 ns). From 2000 K it unloads to 608 kg/m^3 and 688 K
+//! within 20 ns and quenches as well (691 K at 200 ns): with this EOS a hot spot of
+//! this size cools by its expansion faster than it burns, so a hydrodynamic critical
+//! temperature, if there is one, lies above 2000 K. Whether that holds for HMX is a
+//! question for an EOS of HMX and of its products that is valid in expansion (the
+//! paper's single Birch-Murnaghan for both, fitted in compression, is not).
 //!
 //! Reproduce: `amr run inputs/verification/hot_spot_hydro.ron` (the 64-cell run from
 //! 1000 K; `boundaries.x.hi=Reflecting` for the closed one, `geometry.cells=[128]
@@ -431,7 +445,7 @@ fn hydro_deck(material: &str, hot: f64, cells: usize, far: &str, final_time: f64
 /// nothing else adds to it); with a reflecting face the total with the chemical
 /// energy is conserved to rounding.
 #[test]
-#[ignore = "four hydrodynamic runs of 3 to 30 ns, about a minute in release"]
+#[ignore = "four hydrodynamic runs of 3 to 30 ns, about 20 s in release"]
 fn with_hydrodynamics_the_hot_spot_boils_onto_the_expanded_branch_of_the_cold_curve() {
     const CELLS: usize = 64;
     const HOT: f64 = 1000.0;
