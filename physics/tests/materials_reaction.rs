@@ -276,3 +276,36 @@ fn rates_match_the_table() {
     let q = kin.heat_release_rate(&y, t);
     assert!((q - reference[4]).abs() < 1e-12 * reference[4].abs());
 }
+
+/// Transport can leave a cell with a slightly negative partial density (a face's
+/// reconstructed fraction above the cell's own drains more than the cell holds: the
+/// wall cell of the hydrodynamic hot spot of tests/tests/hot_spot.rs reaches
+/// `Y_A = -0.03`, its fractions still summing to 1). The split's projection onto the
+/// simplex must keep that sum: clipping the negative fraction alone made it 1.03 (and
+/// the wall cell's 1.07 at 200 ns, 7 % more species, and chemical energy, than mass).
+/// Fractions non-negative and summing to the incoming total to 1e-14; the released heat
+/// is still `-sum h_j dY_j`, so `e + sum h_j Y_j` is conserved.
+#[test]
+fn a_negative_incoming_fraction_keeps_the_sum_of_the_mass_fractions() {
+    let m = material("hmx_epp");
+    let kin = m.reaction.clone().unwrap();
+    let h = kin.species_enthalpies();
+    for (y, t0, dt) in [
+        ([-0.03, 1.02, 0.01, 0.0], 1300.0, 2.0e-12),
+        ([-0.05, 1.034, 0.016, 0.0], 1600.0, 1.0e-13),
+        ([0.02, 1.0, 0.0, -0.02], 1000.0, 1.0e-12),
+        ([-0.034, 1.032, 0.0025, 0.0], 2900.0, 1.2e-12),
+    ] {
+        let mut s = ReactionState {
+            mass_fractions: y,
+            temperature: t0,
+        };
+        let step = kin.advance(&mut s, 1400.0, dt, &m.thermal).unwrap();
+        let new = s.mass_fractions;
+        let total: f64 = y.iter().sum();
+        assert!(new.iter().all(|v| *v >= 0.0), "{y:?} -> {new:?}");
+        assert!((new.iter().sum::<f64>() - total).abs() < 1e-14, "{y:?} -> {new:?}");
+        let heat: f64 = -(0..4).map(|j| h[j] * (new[j] - y[j])).sum::<f64>();
+        assert!((heat - step.heat_released).abs() < 1e-9 * heat.abs().max(1.0));
+    }
+}

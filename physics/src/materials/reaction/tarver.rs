@@ -235,10 +235,23 @@ impl TarverKinetics {
             &opts,
         )
         .ok_or(ReactionError::IntegrationFailed { dt, temperature: t0 })?;
-        // Project onto the simplex of mass fractions.
-        let mut new_y = [u[0].max(0.0), u[1].max(0.0), u[2].max(0.0), 0.0];
+        // Project onto the simplex of mass fractions with the incoming sum. Transport
+        // can hand over a slightly negative fraction (a face's reconstructed fraction
+        // above the cell's drains more than the cell holds; the sum stays 1), and
+        // clipping it alone would create species, and chemical energy, from nothing:
+        // the wall cell of the hydrodynamic hot spot in tests/tests/hot_spot.rs ended
+        // with fractions summing to 1.07. So the clipped fractions are scaled back to
+        // the incoming sum when they exceed it.
         let total = y.iter().sum::<f64>();
-        new_y[3] = (total - new_y[0] - new_y[1] - new_y[2]).max(0.0);
+        let mut new_y = [u[0].max(0.0), u[1].max(0.0), u[2].max(0.0), 0.0];
+        new_y[3] = total - new_y[0] - new_y[1] - new_y[2];
+        if new_y[3] < 0.0 {
+            new_y[3] = 0.0;
+            let clipped: f64 = new_y.iter().sum();
+            if clipped > 0.0 && total > 0.0 {
+                new_y = new_y.map(|v| v * (total / clipped));
+            }
+        }
         let h = self.species_enthalpies();
         let heat: f64 = -(0..4).map(|j| h[j] * (new_y[j] - y[j])).sum::<f64>();
         state.mass_fractions = new_y;
