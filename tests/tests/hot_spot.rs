@@ -34,7 +34,10 @@
 //! An earlier measurement gave peaks at 200 ns of 4684 K from 1000 K, 4964 K from
 //! 1178.9 K, 4673 K from 1300 K and 882 K from 1500 K, with the end state from 1000 K
 //! beside the wall at 9.9 GPa and 660-810 kg/m^3, above complete reaction at constant
-//! volume (`T_hs + 1400 cal/g / Cv` = 3483 K from 1000 K).
+//! volume (`T_hs + 1400 cal/g / Cv` = 3483 K from 1000 K). Reproduced on this branch
+//! before the fix of the chemistry's projection below (commit f6d32f4): 4700.5 K at
+//! 200 ns from 1000 K, the end state at 9.97 GPa and 659-1002 kg/m^3, fully burnt; and
+//! 881.8 K from 1500 K. The figures below are after that fix unless marked.
 //!
 //! 1. The cold curve. hmx_epp's eq. S2.11 (Birch-Murnaghan, `K0' = 9.8`) extrapolated
 //!    into expansion has a van der Waals-like loop (closed forms in the docs of
@@ -52,37 +55,40 @@
 //!    3 ns the whole 0.8 um is at 240-620 kg/m^3 and 1.5-2.4 GPa but for one cell left
 //!    on the solid branch (1806 kg/m^3). Without the chemistry the same (330-640
 //!    kg/m^3 and 1.4-2.7 GPa at 3 ns, 2 cells of 64 left at 1720 kg/m^3). The
-//!    EOS is consistent on that branch, and so is the temperature: the end state from
-//!    1000 K, 4700.5 K at 659.3 kg/m^3, is at `p_c` = 2.09 GPa plus
+//!    EOS is consistent on that branch, and so is the temperature: the end state of the
+//!    reproduction, 4700.5 K at 659.3 kg/m^3, is at `p_c` = 2.09 GPa plus
 //!    `Gamma rho Cv (T - T0 x^Gamma)` = 9.97 GPa, as measured; what is unphysical is the
 //!    branch itself (expanded HMX at a positive cold pressure).
 //! 2. The far face. An outflow (zero-gradient) face copies the last cell, so once the
 //!    flow there turns inwards the domain takes mass and energy in from a reservoir of
 //!    that cell's state. From 1000 K the domain's mass falls from 1.52e-3 to a least
-//!    2.2e-4 kg/m^2 (the boiling pushes it out) and comes back to 5.4e-4 by 30 ns and
-//!    6.9e-4 by 200 ns; the total with the chemical energy, `rho E + sum h_j rho Y_j`,
-//!    goes from 478 J/m^2 to a least -758 and back to 1830 J/m^2. With a reflecting far
-//!    face that total is conserved to 2e-12 (the reaction split conserves it by
-//!    construction) and the 1000 K hot spot quenches (891 K at 10 ns, 663 K at 200 ns)
-//!    though the cells beside the wall boil too.
+//!    2.2e-4 kg/m^2 (the boiling pushes it out) and comes back to 5.2e-4 by 30 ns; the
+//!    total with the chemical energy, `rho E + sum h_j rho Y_j`, goes from 478 J/m^2 to
+//!    a least -758 and back to 407 J/m^2 by 30 ns and 994 J/m^2 by 80 ns (1830 J/m^2
+//!    at 200 ns in the reproduction). With a reflecting far face that total is
+//!    conserved to 2e-12 (the reaction split conserves it by construction) and the
+//!    1000 K hot spot quenches (891 K at 10 ns, 691 K at 180 ns) though the cells beside
+//!    the wall boil too.
 //!
 //! Hence the ignition, and the temperatures above the constant-volume bound: what
-//! ignites is not the hot spot but the whole boiled domain, heated by what came in.
-//! By 40 ns all of it is at 3.4 GPa, 560-800 kg/m^3 and 850-1020 K, its HMX turned to
-//! fragments (the endothermic first step); the slow exothermic steps heat it (4.0 GPa
-//! and 1120-1650 K at 70 ns) until it runs away beside the wall at 415-530 kg/m^3
-//! (2000-2800 K at 80 ns). Between 80 and 90 ns the rest burns, the pressure rises
-//! from 4.7 to 9.8 GPa while 1.2e-4 kg/m^2 and 1170 J/m^2 come in through the face,
-//! and the later burning compresses the cells that burnt first: the hottest from 415
-//! to 635 kg/m^3 and from 2777 to 4762 K (the products' isentrope alone multiplies
-//! `T` by `(635/415)^1.1` = 1.6). That is work done on burnt material, which the
-//! constant-volume bound leaves out. None of it converges or is monotone in `T_hs`:
-//! on 128 cells the same deck quenches (799 K at 200 ns; the domain keeps
-//! 4e-4 kg/m^2), on 256 cells it ignites sooner and hotter (5526 K and 13.3 GPa at
-//! 60 ns, with 1.1e-3 kg/m^2 and 3260 J/m^2 in the domain), and from 1500 K (64 cells) the boiled domain stays at 830-880 K and
-//! 3.2 GPa to 200 ns (881.8 K, the earlier 882 K) while less energy comes in (89 to
-//! 408 J/m^2 from 20 to 200 ns). Nor is it wall heating: from 1000 K the peak is at
-//! 119-144 nm from 100 ns on (the 10th to 12th cell), and the first cell ends at 3983 K.
+//! ignites is not the hot spot but the whole boiled domain, heated by what came in, and
+//! what burns is not at `T_hs`. By 40 ns all of it is at 3.35 GPa, 530-730 kg/m^3 and
+//! 810-1020 K, its HMX turned to fragments (the endothermic first step); the slow
+//! exothermic steps heat it (3.9 GPa and 1090-1490 K at 70 ns) until it runs away
+//! beside the wall (477-500 kg/m^3 and 3000-3200 K at 80 ns), and by 90 ns the rest
+//! has burnt at 8.3 GPa. The hottest cell (106 nm) was at 1488 K and 513 kg/m^3 at
+//! 70 ns, fragments: burning the remaining 1500 cal/g at constant volume from there
+//! gives 1488 K + 2661 K = 4149 K, and it peaks at 4162 K at 90 ns (compressed from 477
+//! to 588 kg/m^3 by the later burning while its last fraction burnt), then cools to
+//! 3636 K at 200 ns (7.16 GPa, 552 kg/m^3) as mass and energy leave again. The
+//! reproduction's 4700 K had the same history, the later burning compressing the first
+//! burnt cells more (415 to 635 kg/m^3, 2777 to 4762 K from 80 to 90 ns, with
+//! 1.2e-4 kg/m^2 and 1170 J/m^2 coming in). None of it converges or is monotone in
+//! `T_hs`: RESOLUTION; from 1300 K it ignites (3967 K at 100 ns, 3656 K at 200 ns),
+//! from 1500 K the boiled domain stays at 830-880 K and 3.2 GPa to 200 ns (881.8 K,
+//! the 882 K) while less energy comes in (89 to 408 J/m^2 from 20 to 200 ns).
+//! Nor is it wall heating: the peak is at 106-169 nm from 80 ns on (the 9th to 14th
+//! cell), not in the first.
 //!
 //! Held at its spinodal (`expansion: Spinodal`, [`physics::materials::eos::Expansion`]:
 //! `p_c` = -0.870 GPa below 1630 kg/m^3, no loop, `e_c` rising in expansion) the
@@ -445,7 +451,7 @@ fn hydro_deck(material: &str, hot: f64, cells: usize, far: &str, final_time: f64
 /// nothing else adds to it); with a reflecting face the total with the chemical
 /// energy is conserved to rounding.
 #[test]
-#[ignore = "four hydrodynamic runs of 3 to 30 ns, about 20 s in release"]
+#[ignore = "four hydrodynamic runs of 3 to 30 ns, 20 s in release (60 s on 2 shared cores)"]
 fn with_hydrodynamics_the_hot_spot_boils_onto_the_expanded_branch_of_the_cold_curve() {
     const CELLS: usize = 64;
     const HOT: f64 = 1000.0;
@@ -526,8 +532,9 @@ fn with_hydrodynamics_the_hot_spot_boils_onto_the_expanded_branch_of_the_cold_cu
             plot_field(&ran, 0, "density")[0]
         );
         if far == "Outflow" {
-            assert!(last[0] > 1.04 * least_mass, "mass comes back in");
-            assert!(total(last) > 1.3 * least_total, "energy comes in");
+            // Measured: 2.3 times the least mass, and 2.4 times the initial total in.
+            assert!(last[0] > 2.0 * least_mass, "mass comes back in");
+            assert!(total(last) - least_total > total(first), "energy comes in");
         } else {
             // Rounding over 4e4 steps.
             let worst = |f: &dyn Fn(&[f64]) -> f64| {
