@@ -58,7 +58,10 @@
 //!    EOS is consistent on that branch, and so is the temperature: the end state of the
 //!    reproduction, 4700.5 K at 659.3 kg/m^3, is at `p_c` = 2.09 GPa plus
 //!    `Gamma rho Cv (T - T0 x^Gamma)` = 9.97 GPa, as measured; what is unphysical is the
-//!    branch itself (expanded HMX at a positive cold pressure).
+//!    branch itself (expanded HMX at a positive cold pressure). The products share
+//!    this EOS (the paper's choice): complete reaction at constant volume from 1000 K
+//!    gives 3483 K and `Gamma rho0 Cv (T - T0)` = 15.7 GPa at 1900 kg/m^3, and released
+//!    they fall onto the same branch; but the chemistry is not what drives the boiling.
 //! 2. The far face. An outflow (zero-gradient) face copies the last cell, so once the
 //!    flow there turns inwards the domain takes mass and energy in from a reservoir of
 //!    that cell's state. From 1000 K the domain's mass falls from 1.52e-3 to a least
@@ -69,6 +72,15 @@
 //!    conserved to 2e-12 (the reaction split conserves it by construction) and the
 //!    1000 K hot spot quenches (891 K at 10 ns, 691 K at 180 ns) though the cells beside
 //!    the wall boil too.
+//! 3. A smaller error, fixed: where the boiling flow is roughest, in the wall cell,
+//!    transport can leave a slightly negative mass fraction (the sum still 1), and the
+//!    chemistry's projection onto the simplex clipped it alone. Without chemistry the
+//!    fractions there sum to 1 to 1e-13; with it their sum rose to 1.27 by 2.2 ns
+//!    (from the first reacting step at 1.8 ns) and was 1.07 at 200 ns in the
+//!    reproduction: species, and chemical energy, that the mass does not hold (the
+//!    conserved total counts them). The projection now keeps the incoming sum
+//!    (`TarverKinetics::advance`; physics/tests/materials_reaction.rs), and the sum is
+//!    1 to 4e-12 to 200 ns.
 //!
 //! Hence the ignition, and the temperatures above the constant-volume bound: what
 //! ignites is not the hot spot but the whole boiled domain, heated by what came in, and
@@ -84,11 +96,13 @@
 //! reproduction's 4700 K had the same history, the later burning compressing the first
 //! burnt cells more (415 to 635 kg/m^3, 2777 to 4762 K from 80 to 90 ns, with
 //! 1.2e-4 kg/m^2 and 1170 J/m^2 coming in). None of it converges or is monotone in
-//! `T_hs`: RESOLUTION; from 1300 K it ignites (3967 K at 100 ns, 3656 K at 200 ns),
-//! from 1500 K the boiled domain stays at 830-880 K and 3.2 GPa to 200 ns (881.8 K,
-//! the 882 K) while less energy comes in (89 to 408 J/m^2 from 20 to 200 ns).
-//! Nor is it wall heating: the peak is at 106-169 nm from 80 ns on (the 9th to 14th
-//! cell), not in the first.
+//! `T_hs`. From 1000 K on 128 cells the same deck quenches (872 K at 200 ns; the
+//! domain keeps 4.3e-4 kg/m^2), on 256 cells too (830 K at 110 ns; before the fix it
+//! had ignited at 40-60 ns, 5526 K and 13.3 GPa). On 64 cells from 1300 K it ignites
+//! (3967 K at 100 ns, 3656 K at 200 ns), from 1500 K the boiled domain stays at
+//! 830-880 K and 3.2 GPa to 200 ns (881.8 K, the 882 K) while less energy comes
+//! in (89 to 408 J/m^2 from 20 to 200 ns). Nor is it wall heating: the peak is at
+//! 106-169 nm from 80 ns on (the 9th to 14th cell), not in the first.
 //!
 //! Held at its spinodal (`expansion: Spinodal`, [`physics::materials::eos::Expansion`]:
 //! `p_c` = -0.870 GPa below 1630 kg/m^3, no loop, `e_c` rising in expansion) the

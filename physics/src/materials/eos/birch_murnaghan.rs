@@ -15,14 +15,15 @@
 //! ([`Eos::reference_temperature_ratio`]).
 //!
 //! In expansion eq. S2.11 is an extrapolation of a finite-strain fit to compression,
-//! and for `K0' > 4` it fails badly. With `y = x^(1/3)`,
+//! and for a large `K0'` it fails badly. With `y = x^(1/3)`,
 //! `dp_c/dy = 3/2 K0 y^4 q(x^(2/3))`, `q(z) = 9 xi z^2 + 7 (1 - 2 xi) z - 5 (1 - xi)`,
 //! `xi = 3/4 (K0' - 4)` (differentiate `xi y^9 + (1 - 2 xi) y^7 - (1 - xi) y^5`), so the
-//! cold pressure has its minimum (the spinodal) at the largest root `z_s < 1` of `q`;
-//! below it `dp_c/drho < 0` (a mechanically unstable, van der Waals-like loop), `p_c`
-//! changes sign where the bracket vanishes, `x^(2/3) = 1 - 1/xi`, and rises to a
-//! second maximum at the other root of `q`: an expanded "phase" at positive pressure
-//! whose cold energy falls without a floor to `e_c(0) = -9 K0 (K0' - 6) / (16 rho0)`.
+//! cold pressure has its minimum (the spinodal) at the largest root `z_s < 1` of `q`
+//! and `dp_c/drho < 0` below it. For `K0' > 16/3` (`xi > 1`) that is a van der
+//! Waals-like loop: `p_c` changes sign where the bracket vanishes,
+//! `x^(2/3) = 1 - 1/xi`, and rises to a second maximum at the other root of `q`, an
+//! expanded "phase" at positive pressure, whose cold energy falls (for `K0' > 6`
+//! below zero) to `e_c(0) = -9 K0 (K0' - 6) / (16 rho0)`.
 //! For hmx_epp (`K0' = 9.8`): spinodal at 1630 kg/m^3 and -0.870 GPa, `p_c = 0` at
 //! 1284 kg/m^3 (where `e_c` peaks at 0.139 MJ/kg), `p_c` = 2.10 GPa at 620 kg/m^3 and
 //! `e_c(0)` = -15.0 MJ/kg, 2.6 times the 5.86 MJ/kg of Tarver's complete reaction
