@@ -281,7 +281,7 @@ fn rates_match_the_table() {
 /// reconstructed fraction above the cell's own drains more than the cell holds), its
 /// fractions still summing to 1. The split's projection onto the simplex must keep that
 /// sum: clipping the negative fraction alone made it 1.03 here, and in the wall cell of
-/// the hydrodynamic hot spot of tests/tests/hot_spot.rs 1.27 after 2.2 ns and 1.07 at
+/// the hydrodynamic hot spot of tests/tests/hot_spot.rs 1.27 after 1.9 ns and 1.07 at
 /// 200 ns (more species, and chemical energy, than mass).
 /// Fractions non-negative and summing to the incoming total to 1e-14; the released heat
 /// is still `-sum h_j dY_j`, so `e + sum h_j Y_j` is conserved.

@@ -74,13 +74,13 @@
 //!    the wall boil too.
 //! 3. A smaller error, fixed: where the boiling flow is roughest, in the wall cell,
 //!    transport can leave a slightly negative mass fraction (the sum still 1), and the
-//!    chemistry's projection onto the simplex clipped it alone. Without chemistry the
-//!    fractions there sum to 1 to 1e-13; with it their sum rose to 1.27 by 2.2 ns
-//!    (from the first reacting step at 1.8 ns) and was 1.07 at 200 ns in the
-//!    reproduction: species, and chemical energy, that the mass does not hold (the
-//!    conserved total counts them). The projection now keeps the incoming sum
-//!    (`TarverKinetics::advance`; physics/tests/materials_reaction.rs), and the sum is
-//!    1 to 4e-12 to 200 ns.
+//!    chemistry's projection onto the simplex clipped it alone. With the species
+//!    advected but not reacting (a threshold of 1e5 K) the fractions there sum to 1 to
+//!    rounding; reacting, their sum left 1 at 1.82 ns, was 1.27 by 1.91 ns and 1.29 at
+//!    2 ns, and 1.07 at 200 ns in the reproduction: species, and chemical energy, that
+//!    the mass does not hold (the conserved total counts them). The projection now
+//!    keeps the incoming sum (`TarverKinetics::advance`;
+//!    physics/tests/materials_reaction.rs), and the sum is 1 to 4e-12 to 200 ns.
 //!
 //! Hence the ignition, and the temperatures above the constant-volume bound: what
 //! ignites is not the hot spot but the whole boiled domain, heated by what came in, and
