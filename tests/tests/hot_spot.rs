@@ -97,8 +97,8 @@
 //! burnt cells more (415 to 635 kg/m^3, 2777 to 4762 K from 80 to 90 ns, with
 //! 1.2e-4 kg/m^2 and 1170 J/m^2 coming in). None of it converges or is monotone in
 //! `T_hs`. From 1000 K on 128 cells the same deck quenches (872 K at 200 ns; the
-//! domain keeps 4.3e-4 kg/m^2), on 256 cells too (830 K at 110 ns; before the fix it
-//! had ignited at 40-60 ns, 5526 K and 13.3 GPa). On 64 cells from 1300 K it ignites
+//! domain keeps 4.3e-4 kg/m^2), on 256 cells too (828 K at 200 ns, 4.0e-4 kg/m^2;
+//! before the fix it had ignited at 40-60 ns, 5526 K and 13.3 GPa). On 64 cells from 1300 K it ignites
 //! (3967 K at 100 ns, 3656 K at 200 ns), from 1500 K the boiled domain stays at
 //! 830-880 K and 3.2 GPa to 200 ns (881.8 K, the 882 K) while less energy comes
 //! in (89 to 408 J/m^2 from 20 to 200 ns). Nor is it wall heating: the peak is at
