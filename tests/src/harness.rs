@@ -312,3 +312,48 @@ pub fn composite_cells(levels: &[Level]) -> Vec<(usize, amr::IntVect)> {
     }
     out
 }
+
+/// Runs `deck` with `overrides` (which must write checkpoint `checkpoint` and, at the
+/// end, plotfile `plotfile`), then again continued from that checkpoint, and asserts
+/// that the continued run writes the same plotfile bytes. Returns the run straight
+/// through.
+pub fn assert_restart_identity(deck: &str, name: &str, overrides: &[String], checkpoint: &str, plotfile: &str) -> Ran {
+    let full = run(deck, &format!("{name}-full"), overrides);
+    let continued = run_from(
+        deck,
+        &format!("{name}-cont"),
+        overrides,
+        Some(&full.dir.join(checkpoint)),
+    );
+    assert_eq!(continued.summary.steps, full.summary.steps);
+    for (a, b) in plotfile_data_files(&full.dir.join(plotfile))
+        .iter()
+        .zip(plotfile_data_files(&continued.dir.join(plotfile)))
+    {
+        assert!(
+            std::fs::read(a).unwrap() == std::fs::read(&b).unwrap(),
+            "{} differs after a restart",
+            b.display()
+        );
+    }
+    full
+}
+
+/// Runs `deck` with `overrides` on one thread and asserts that every patch of every
+/// level holds what it holds in `reference` (the same run on the default pool).
+pub fn assert_thread_identity(deck: &str, name: &str, overrides: &[String], reference: &Ran) {
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(deck, name, overrides));
+    for (l, (a, b)) in one.levels.iter().zip(&reference.levels).enumerate() {
+        for (p, q) in a.patches.iter().zip(&b.patches) {
+            assert!(
+                p.valid == q.valid && p.data == q.data,
+                "level {l} patch {} differs with one thread",
+                p.valid
+            );
+        }
+    }
+}

@@ -584,40 +584,9 @@ fn solid_interfaces_restart_threads_and_patch_layout_give_the_same_bytes() {
             "output.plot_every_steps=12".into(),
         ]
     };
-    let full = run(deck, "flyer-restart-full", &steps(12));
-    let continued = verification::harness::run_from(
-        deck,
-        "flyer-restart-cont",
-        &steps(12),
-        Some(&full.dir.join("chk00006.h5")),
-    );
-    assert_eq!(continued.summary.steps, 12);
-    for (a, b) in verification::harness::plotfile_data_files(&full.dir.join("plt00012"))
-        .iter()
-        .zip(verification::harness::plotfile_data_files(
-            &continued.dir.join("plt00012"),
-        ))
-    {
-        assert!(
-            std::fs::read(a).unwrap() == std::fs::read(&b).unwrap(),
-            "{} differs after a restart",
-            b.display()
-        );
-    }
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap()
-        .install(|| run(deck, "flyer-threads-1", &steps(12)));
-    for (l, (a, b)) in one.levels.iter().zip(&full.levels).enumerate() {
-        for (p, q) in a.patches.iter().zip(&b.patches) {
-            assert!(
-                p.valid == q.valid && p.data == q.data,
-                "level {l} patch {} differs with one thread",
-                p.valid
-            );
-        }
-    }
+    let full =
+        verification::harness::assert_restart_identity(deck, "flyer-restart", &steps(12), "chk00006.h5", "plt00012");
+    verification::harness::assert_thread_identity(deck, "flyer-threads-1", &steps(12), &full);
     let layout = |size: u32| {
         let out = run(
             "verification/flyer_estane_30deg_2d.ron",

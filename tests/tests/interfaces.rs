@@ -428,40 +428,9 @@ fn sharp_interfaces_restart_and_thread_counts_give_the_same_bytes() {
             "output.plot_every_steps=4".into(),
         ]
     };
-    let full = run(deck, "sharp-restart-full", &steps(8));
-    let continued = verification::harness::run_from(
-        deck,
-        "sharp-restart-cont",
-        &steps(8),
-        Some(&full.dir.join("chk00004.h5")),
-    );
-    assert_eq!(continued.summary.steps, 8);
-    for (a, b) in verification::harness::plotfile_data_files(&full.dir.join("plt00008"))
-        .iter()
-        .zip(verification::harness::plotfile_data_files(
-            &continued.dir.join("plt00008"),
-        ))
-    {
-        assert!(
-            std::fs::read(a).unwrap() == std::fs::read(&b).unwrap(),
-            "{} differs after a restart",
-            b.display()
-        );
-    }
-    let one = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap()
-        .install(|| run(deck, "sharp-threads-1", &steps(8)));
-    for (l, (a, b)) in one.levels.iter().zip(&full.levels).enumerate() {
-        for (p, q) in a.patches.iter().zip(&b.patches) {
-            assert!(
-                p.valid == q.valid && p.data == q.data,
-                "level {l} patch {} differs with one thread",
-                p.valid
-            );
-        }
-    }
+    let full =
+        verification::harness::assert_restart_identity(deck, "sharp-restart", &steps(8), "chk00004.h5", "plt00008");
+    verification::harness::assert_thread_identity(deck, "sharp-threads-1", &steps(8), &full);
 }
 
 /// 3-D: a shock about to strike a helium sphere, on two levels, runs its steps with

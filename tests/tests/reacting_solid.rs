@@ -115,25 +115,7 @@ fn a_reacting_conducting_restart_gives_the_same_bytes() {
     ]
     .map(String::from)
     .to_vec();
-    let full = verification::harness::run(deck, "reacting-restart-full", &steps);
+    let full =
+        verification::harness::assert_restart_identity(deck, "reacting-restart", &steps, "chk00006.h5", "plt00012");
     assert_eq!(full.levels.len(), 2, "the slab is refined");
-    let continued = verification::harness::run_from(
-        deck,
-        "reacting-restart-cont",
-        &steps,
-        Some(&full.dir.join("chk00006.h5")),
-    );
-    assert_eq!(continued.summary.steps, 12);
-    for (a, b) in verification::harness::plotfile_data_files(&full.dir.join("plt00012"))
-        .iter()
-        .zip(verification::harness::plotfile_data_files(
-            &continued.dir.join("plt00012"),
-        ))
-    {
-        assert!(
-            std::fs::read(a).unwrap() == std::fs::read(&b).unwrap(),
-            "{} differs after a restart",
-            b.display()
-        );
-    }
 }
