@@ -47,9 +47,9 @@ fn centreline(out: &verification::harness::Ran, field: &str) -> Vec<(f64, f64, f
 /// binder surface at the impedance match of aluminium at 3 km/s on Estane (2117 m/s,
 /// `amr impact`; the paper reports 2118) within 1 %, and after 2 ns the pulse face
 /// (setup B) drives the binder below it into the domain at its 2118 m/s within 3 %:
-/// measured 2160 m/s on the deck's 1 um cells, the plateau behind a wall started at
-/// 2118 m/s not yet settled (not understood; a 1-D solid column pushed at 2118 m/s on
-/// 0.1 um cells fails at its first step, noted on issue #16).
+/// measured 2154 m/s on the deck's 1-2 um cells, where the plateau behind the wall
+/// oscillates by 2 % as a 1-D column's does at those cells (2074-2133 m/s at 1 um,
+/// 2049-2138 at 2 um; clean, 2117.9, at 0.1 um: tests/tests/shock_pulse.rs).
 #[test]
 fn sec3_1_setups_drive_the_binder_at_the_impedance_match() {
     let a = run("paper/sec3_1_flyer.ron", "sec31-a", &["time.final_time=1e-9".into()]);

@@ -100,3 +100,23 @@ fn the_pulse_drives_a_multi_material_block_as_it_drives_a_solid() {
     eprintln!("pulse into a multi-material block: largest velocity difference from the solid module {worst:.2e} m/s");
     assert!(worst < 1e-6 * 500.0);
 }
+
+/// The paper's pulse, 2118 m/s into Estane at rest, at CFL 0.5 (the step counts the
+/// wall's speed: the mirrored ghost state moves at 2 U): the binder behind the shock
+/// moves at Up within 0.1 % after 2 ns.
+#[test]
+fn the_paper_pulse_at_2118_m_per_s_drives_its_particle_velocity() {
+    let text = std::fs::read_to_string(input("verification/shock_pulse_1d.ron"))
+        .unwrap()
+        .replace(
+            "Pulse(velocity: 500.0, duration: 5e-9, hold: 2e-9)",
+            "Pulse(velocity: 2118.0, duration: 5.5e-9, hold: 0.5e-9)",
+        )
+        .replace("final_time: 12e-9", "final_time: 2e-9");
+    let out = verification::harness::run_text("pulse-2118", &text);
+    let u = composite_field_1d(&out, "x_velocity");
+    // The shock is 12.8 um in at 2 ns: the plateau between 1 and 10 um.
+    let plateau = mean_over(&u, 1e-6, 10e-6, 50);
+    eprintln!("2118 m/s pulse: plateau {plateau:.2} m/s");
+    assert!((plateau - 2118.0).abs() < 1e-3 * 2118.0);
+}

@@ -208,7 +208,7 @@ fn run_in_pool(deck: Deck, resolved: &str, options: &RunOptions) -> Result<RunOu
     let mut checkpoints = Checkpointer::new(&deck, &out_dir, resolved, h.time(), comm.clone());
     while h.time() < final_time && step < deck.time.max_steps {
         let time = h.time();
-        let stable = h.stable_dt(1.0);
+        let stable = with_moving_walls(&deck, time, h.stable_dt(1.0));
         let dt = match deck.time.fixed_dt {
             Some(fixed) if fixed > stable => {
                 return Err(RunError::UnstableFixedDt { fixed, stable, step });
@@ -441,4 +441,33 @@ fn refinement_params(a: &AmrDeck) -> RefinementParams {
             crate::deck::Interpolation::PiecewiseConstant => amr::component::Interpolation::PiecewiseConstant,
         }),
     }
+}
+
+/// The stable step `stable` (at CFL 1) with the moving walls of `Pulse` faces that
+/// push at time `t`: the mirrored ghost state beside such a wall moves at 2 U - u, so
+/// its cells see a relative speed larger by 2 |U| than the state inside shows, which
+/// the module's own limit (over the valid cells) misses. Each such face adds
+/// 2 |U| / dx (level 0's cells: subcycled finer levels take proportionally shorter
+/// steps) to the step's rate. Without it a wall started at 2118 m/s into Estane at rest
+/// broke the first step at CFL 0.4 in 1-D.
+fn with_moving_walls(deck: &Deck, t: f64, stable: f64) -> f64 {
+    let dim = deck.dim();
+    let axes = [
+        Some(&deck.boundaries.x),
+        deck.boundaries.y.as_ref(),
+        deck.boundaries.z.as_ref(),
+    ];
+    let mut rate = 1.0 / stable;
+    for (d, axis) in axes.iter().enumerate().take(dim) {
+        let Some(axis) = axis else { continue };
+        let dx = (deck.geometry.prob_hi[d] - deck.geometry.prob_lo[d]) / deck.geometry.cells[d] as f64;
+        for face in [&axis.lo, &axis.hi] {
+            if let &crate::deck::BoundaryDeck::Pulse { velocity, duration, .. } = face {
+                if t < duration {
+                    rate += 2.0 * velocity.abs() / dx;
+                }
+            }
+        }
+    }
+    1.0 / rate
 }
