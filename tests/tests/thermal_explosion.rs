@@ -189,3 +189,90 @@ fn complete_reaction_long() {
     eprintln!("long: T = {:.6} K vs {full:.6} K", m.final_temperature);
     assert!((full - m.final_temperature).abs() < 0.02);
 }
+
+/// HMX as a reacting material of the multi-material module (its one material, with the
+/// `Solid` module's `reaction` and `specific_heat` switches) explodes as the solid
+/// module's HMX does: temperature and mass fractions after 2.5 us from 1000 K (past
+/// ignition, about 2 us) within 1e-9 relative.
+#[test]
+fn hmx_in_the_multi_material_module_explodes_as_in_the_solid_module() {
+    let overrides = ["time.final_time=2.5e-6".to_string()];
+    let solid = run(DECK, "explosion-solid", &overrides);
+    let text = std::fs::read_to_string(verification::harness::input(DECK))
+        .unwrap()
+        .replace(
+            r#"physics: Solid(
+        material: "hmx_epp",
+        reaction: (threshold_temperature: 400.0),
+        specific_heat: Constant(2359.0), // J/(kg K), paper SI 2.1 (as hmx_epp.ron)
+    ),"#,
+            r#"physics: MultiMaterial(materials: [(name: "hmx_epp", model: Solid(
+        material: "hmx_epp",
+        reaction: (threshold_temperature: 400.0),
+        specific_heat: Constant(2359.0),
+    ))]),
+    time: (final_time: 2.5e-6, fixed_dt: 2.0e-9),"#,
+        )
+        .replace("    time: (final_time: 4.0e-6, fixed_dt: 2.0e-9),\n", "");
+    assert!(
+        text.contains("MultiMaterial") && !text.contains("4.0e-6"),
+        "the deck was not rewritten"
+    );
+    let multi = verification::harness::run_text("explosion-multi", &text);
+    assert!(multi.physics.module().plot_fields().contains(&"material".to_string()));
+    assert_eq!(multi.summary.steps, solid.summary.steps);
+    let mut worst: f64 = 0.0;
+    for field in ["temperature", "Y_hmx", "Y_fragments", "Y_intermediate", "Y_final"] {
+        let (a, b) = (
+            verification::harness::plot_field(&solid, 0, field),
+            verification::harness::plot_field(&multi, 0, field),
+        );
+        for (x, y) in a.iter().zip(&b) {
+            worst = worst.max((x - y).abs() / x.abs().max(1e-3));
+        }
+    }
+    let t = verification::harness::plot_field(&multi, 0, "temperature")[0];
+    eprintln!("multi-material HMX at 2.5 us: {t:.1} K, largest relative difference from the solid module {worst:.2e}");
+    assert!(t > 2000.0, "it has not ignited ({t} K)");
+    assert!(worst < 1e-9);
+}
+
+/// Hot HMX (1000 K) beside cold Estane in the multi-material module: the HMX reacts
+/// (its cells pass 2000 K and carry final products) while the binder beside it, whose
+/// cells hold HMX's ghost values as the HMX copy sees them, takes no chemistry; every
+/// cell stays physical through ignition.
+#[test]
+fn reacting_hmx_beside_a_binder_reacts_only_where_it_is() {
+    let text = r#"(
+    geometry: (cells: [40], prob_lo: [0.0], prob_hi: [4.0e-3]),
+    boundaries: (x: (lo: Reflecting, hi: Reflecting)),
+    amr: (max_grid_size: 40, blocking_factor: 4),
+    time: (final_time: 2.5e-6, cfl: 0.5),
+    physics: MultiMaterial(materials: [
+        (name: "binder", model: Solid(material: "estane")),
+        (name: "hmx", model: Solid(material: "hmx_epp", reaction: (), specific_heat: Constant(2359.0))),
+    ]),
+    initial: Regions(
+        background: (material: "binder", density: 1190.0, velocity: [0.0], pressure: 0.0),
+        regions: [(shape: Box(lo: [2.0e-3], hi: [5.0e-3]),
+                   state: (material: "hmx", density: 1900.0, velocity: [0.0], temperature: 1000.0))],
+    ),
+    output: (plot_initial: false),
+)"#;
+    let out = verification::harness::run_text("explosion-beside-binder", text);
+    let field = |name: &str| verification::harness::plot_field(&out, 0, name);
+    let (material, temperature, y_final) = (field("material"), field("temperature"), field("Y_final"));
+    let hmx: Vec<usize> = (0..material.len()).filter(|&i| material[i] == 1.0).collect();
+    let binder: Vec<usize> = (0..material.len()).filter(|&i| material[i] == 0.0).collect();
+    let hottest_binder = binder.iter().map(|&i| temperature[i]).fold(0.0, f64::max);
+    let coolest_hmx = hmx.iter().map(|&i| temperature[i]).fold(f64::INFINITY, f64::min);
+    eprintln!(
+        "HMX beside binder at 2.5 us: HMX {} cells, coolest {coolest_hmx:.0} K; binder {} cells, hottest {hottest_binder:.0} K",
+        hmx.len(),
+        binder.len()
+    );
+    assert!(!hmx.is_empty() && !binder.is_empty());
+    assert!(hmx.iter().all(|&i| y_final[i] > 0.5), "the HMX has not burnt");
+    assert!(binder.iter().all(|&i| y_final[i] == 0.0), "species in the binder");
+    assert!(coolest_hmx > 2000.0);
+}

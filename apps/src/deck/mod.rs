@@ -295,8 +295,15 @@ pub enum PhaseDeck {
         p_inf: f64,
     },
     /// An elastoplastic solid of the material library, by file or inline (as in the
-    /// `Solid` module's `material`), inert, with its material file's specific heat.
-    Solid { material: MaterialDeck },
+    /// `Solid` module's `material`), with the `Solid` module's `reaction` and
+    /// `specific_heat` switches (default: inert, the material file's specific heat).
+    Solid {
+        material: MaterialDeck,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        reaction: Option<ReactionDeck>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        specific_heat: Option<SpecificHeat>,
+    },
 }
 
 fn is_false(b: &bool) -> bool {

@@ -17,7 +17,7 @@
 //! Comparisons are written `!(x > 0.0)` on purpose: they also refuse NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::solid::{pressure_at_temperature, validate_material, validate_solid_state, MaterialDeck};
+use super::solid::{pressure_at_temperature, validate_solid_state, SolidDeck};
 use super::{primitive, Converter, Module, ModuleDeck, VOID};
 use crate::deck::{MaterialEntry, PhaseDeck, PhysicsDeck, StateDeck, TimedState};
 use crate::problems::InitialState;
@@ -30,7 +30,6 @@ use physics::euler::Primitive;
 use physics::materials::Material;
 use physics::multi::phase::{GasPhase, Phase, SolidPhase};
 use physics::multi::MultiMaterial;
-use physics::solid::Solid;
 use std::sync::Arc;
 
 /// What a level set holds where its material fills the whole domain or none of it:
@@ -49,11 +48,30 @@ impl MultiDeck<'_> {
     }
 }
 
-/// The loaded material of a solid entry (validation refuses one still naming a file).
-fn loaded_material(material: &MaterialDeck) -> Option<&Material> {
-    match material {
-        MaterialDeck::Inline(m) => Some(m),
-        MaterialDeck::File(_) => None,
+/// A solid entry as the `Solid` module's section (without conduction: heat does not
+/// cross the module's interfaces yet), so that both validate and build alike.
+fn solid_deck(model: &PhaseDeck) -> Option<SolidDeck<'_>> {
+    match model {
+        PhaseDeck::Solid {
+            material,
+            reaction,
+            specific_heat,
+        } => Some(SolidDeck {
+            material,
+            reaction,
+            specific_heat,
+            conduction: false,
+        }),
+        PhaseDeck::Gas { .. } => None,
+    }
+}
+
+/// A refusal of the `Solid` module's section, moved to entry `n`'s model.
+fn of_entry(refusal: Refusal, n: usize) -> Refusal {
+    let field = refusal.field.strip_prefix("physics.").unwrap_or(&refusal.field);
+    Refusal {
+        field: format!("physics.materials.{n}.model.{field}"),
+        reason: refusal.reason,
     }
 }
 
@@ -61,32 +79,33 @@ impl ModuleDeck for MultiDeck<'_> {
     /// Each solid's material file replaced by the material it holds; the error names
     /// the entry and the file's problem.
     fn loaded(&self) -> Result<Option<PhysicsDeck>, Refusal> {
-        if !self.materials.iter().any(|m| {
-            matches!(
-                m.model,
-                PhaseDeck::Solid {
-                    material: MaterialDeck::File(_)
-                }
-            )
-        }) {
-            return Ok(None);
-        }
         let mut materials = self.materials.to_vec();
+        let mut changed = false;
         for (n, entry) in materials.iter_mut().enumerate() {
-            if let PhaseDeck::Solid {
-                material: MaterialDeck::File(name),
-            } = &entry.model
+            if let Some(loaded) = solid_deck(&entry.model)
+                .map(|d| d.loaded())
+                .transpose()
+                .map_err(|r| of_entry(r, n))?
+                .flatten()
             {
-                let material = crate::materials_cli::find_material(name).map_err(|reason| Refusal {
-                    field: format!("physics.materials.{n}.model.material"),
-                    reason,
-                })?;
-                entry.model = PhaseDeck::Solid {
-                    material: MaterialDeck::Inline(Box::new(material)),
+                let PhysicsDeck::Solid {
+                    material,
+                    reaction,
+                    specific_heat,
+                    ..
+                } = loaded
+                else {
+                    unreachable!("a solid section loads as one")
                 };
+                entry.model = PhaseDeck::Solid {
+                    material,
+                    reaction,
+                    specific_heat,
+                };
+                changed = true;
             }
         }
-        Ok(Some(PhysicsDeck::MultiMaterial {
+        Ok(changed.then_some(PhysicsDeck::MultiMaterial {
             materials,
             void_pressure: self.void_pressure,
         }))
@@ -111,10 +130,10 @@ impl ModuleDeck for MultiDeck<'_> {
                 &PhaseDeck::Gas { gamma, p_inf } => {
                     super::euler::validate_gas(&StiffenedGas { gamma, p_inf }, &format!("{field}.model"))?
                 }
-                PhaseDeck::Solid { material } => match loaded_material(material) {
-                    Some(material) => validate_material(material, &format!("{field}.model.material"))?,
-                    None => return refuse(format!("{field}.model.material"), "has not been loaded"),
-                },
+                model @ PhaseDeck::Solid { .. } => {
+                    let deck = solid_deck(model).expect("a solid entry");
+                    deck.validate().map_err(|r| of_entry(r, n))?
+                }
             }
         }
         if !self.void_pressure.is_finite() {
@@ -135,8 +154,9 @@ impl ModuleDeck for MultiDeck<'_> {
             &PhaseDeck::Gas { gamma, p_inf } => {
                 super::euler::validate_gas_state(&StiffenedGas { gamma, p_inf }, s, field)
             }
-            PhaseDeck::Solid { material } => {
-                validate_solid_state(loaded_material(material).expect("validated: loaded"), s, field)
+            model @ PhaseDeck::Solid { .. } => {
+                let material = solid_deck(model).expect("a solid entry").material()?;
+                validate_solid_state(&material, s, field)
             }
         }
     }
@@ -164,9 +184,9 @@ impl ModuleDeck for MultiDeck<'_> {
                 &PhaseDeck::Gas { gamma, p_inf } => {
                     Arc::new(GasPhase::new(&m.name, StiffenedGas { gamma, p_inf }, dim)) as Arc<dyn Phase>
                 }
-                PhaseDeck::Solid { material } => {
-                    let material = loaded_material(material).expect("validated: loaded").clone();
-                    Arc::new(SolidPhase::new(&m.name, Solid::new(dim, material))) as Arc<dyn Phase>
+                model @ PhaseDeck::Solid { .. } => {
+                    let solid = solid_deck(model).expect("a solid entry").solid(dim);
+                    Arc::new(SolidPhase::new(&m.name, solid)) as Arc<dyn Phase>
                 }
             })
             .collect();
@@ -176,10 +196,7 @@ impl ModuleDeck for MultiDeck<'_> {
             solids: self
                 .materials
                 .iter()
-                .map(|m| match &m.model {
-                    PhaseDeck::Solid { material } => loaded_material(material).cloned(),
-                    PhaseDeck::Gas { .. } => None,
-                })
+                .map(|m| solid_deck(&m.model).map(|d| d.material().expect("validated: loaded")))
                 .collect(),
         })
     }

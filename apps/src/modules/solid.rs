@@ -72,8 +72,22 @@ pub struct SolidDeck<'a> {
 }
 
 impl SolidDeck<'_> {
+    /// The module of a validated section in `dim` dimensions.
+    pub fn solid(&self, dim: usize) -> Solid {
+        let material = self
+            .material()
+            .expect("a parsed deck holds its solid material, not a file name");
+        let options = SolidOptions {
+            reaction: self.reaction.as_ref().map(|r| ReactionOptions {
+                threshold_temperature: r.threshold_temperature,
+            }),
+            conduction: self.conduction,
+        };
+        Solid::with_options(dim, material, options)
+    }
+
     /// The loaded material with the deck's specific heat, if it gives one.
-    fn material(&self) -> Result<Material, Refusal> {
+    pub fn material(&self) -> Result<Material, Refusal> {
         let MaterialDeck::Inline(m) = self.material else {
             return refuse("physics.material", "has not been loaded");
         };
@@ -149,16 +163,7 @@ impl ModuleDeck for SolidDeck<'_> {
     }
 
     fn build(&self, dim: usize) -> Box<dyn Module> {
-        let material = self
-            .material()
-            .expect("a parsed deck holds its solid material, not a file name");
-        let options = SolidOptions {
-            reaction: self.reaction.as_ref().map(|r| ReactionOptions {
-                threshold_temperature: r.threshold_temperature,
-            }),
-            conduction: self.conduction,
-        };
-        Box::new(Solid::with_options(dim, material, options))
+        Box::new(self.solid(dim))
     }
 }
 

@@ -600,6 +600,44 @@ impl PhysicsModule for MultiMaterial {
         }
     }
 
+    /// Each material's own split step (a reacting solid's chemistry) on the cells where
+    /// it is present: its solver runs on the material's copy with the density of every
+    /// other cell set to zero (a cell the chemistry leaves alone, as it does any
+    /// unphysical one: outside the material the copy holds ghost values, which must not
+    /// react or fail), and only the material's own cells take the result.
+    fn split_step(&self, state: &mut Patch, geom: &PatchGeometry, t: f64, dt: f64) -> Result<(), BadCell> {
+        let cells = Cells::of(state.grown());
+        let material = self.materials_present(state, &cells);
+        for m in 0..self.phases.len() {
+            if !material.contains(&(m as i32)) {
+                continue;
+            }
+            let mut own = self.material_patch(state, m);
+            let mine = m as i32;
+            {
+                let data = own.data.as_slice_mut().expect("contiguous");
+                for (o, &k) in material.iter().enumerate() {
+                    if k != mine {
+                        data[o] = 0.0;
+                    }
+                }
+            }
+            self.phases[m].solver().split_step(&mut own, geom, t, dt)?;
+            let n = own.ncomp();
+            let from = own.data.as_slice().expect("contiguous");
+            let off = self.offsets[m];
+            let to = state.data.as_slice_mut().expect("contiguous");
+            for (_, o) in cells.each(state.valid) {
+                if material[o] == mine {
+                    for c in 0..n {
+                        to[(off + c) * cells.len + o] = from[c * cells.len + o];
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn correct_state(&self, state: &mut Patch, geom: &PatchGeometry, dt: f64) {
         let cells = Cells::of(state.grown());
         for m in 0..self.phases.len() {
