@@ -2,6 +2,7 @@
 
 pub mod compare;
 pub mod composite;
+pub mod curves;
 pub mod deck;
 pub mod failure;
 pub mod image;

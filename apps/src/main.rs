@@ -57,6 +57,28 @@ enum Command {
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         through: Vec<f64>,
     },
+    /// Curves from CSV files on one PNG: column --x against each --y column of every
+    /// file (lineouts of several runs, pyrometry of several cases), one colour each,
+    /// labelled by --label in the order of the files (default: the file names).
+    Chart {
+        #[arg(required = true)]
+        csv: Vec<PathBuf>,
+        /// The column on the horizontal axis.
+        #[arg(long)]
+        x: String,
+        /// The columns drawn, comma-separated or repeated.
+        #[arg(long, value_delimiter = ',', required = true)]
+        y: Vec<String>,
+        /// A legend label per file, repeated, in the order of the files.
+        #[arg(long = "label")]
+        labels: Vec<String>,
+        /// Written over the chart (default: the --y columns).
+        #[arg(long)]
+        title: Option<String>,
+        /// The image file to write.
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+    },
     /// A PNG image of a field of a 2-D (or the mid-plane of a 3-D) plotfile.
     ///
     /// Several plotfiles give one image each, numbered 0000, 0001, ... in the order
@@ -345,6 +367,35 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if let Some(png) = plot {
                 apps::image::write_png(&png, &apps::series::chart(&series, &field, name))?;
             }
+            Ok(())
+        }
+        Command::Chart {
+            csv,
+            x,
+            y,
+            labels,
+            title,
+            output,
+        } => {
+            if !labels.is_empty() && labels.len() != csv.len() {
+                return Err(format!(
+                    "{} --label for {} CSV files: give one per file, or none",
+                    labels.len(),
+                    csv.len()
+                )
+                .into());
+            }
+            let mut curves = Vec::new();
+            for (n, path) in csv.iter().enumerate() {
+                let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+                let label = labels.get(n).cloned().unwrap_or_else(|| {
+                    path.file_name()
+                        .map_or_else(|| path.display().to_string(), |f| f.to_string_lossy().into_owned())
+                });
+                curves.extend(apps::curves::csv_curves(path, &text, &x, &y, &label)?);
+            }
+            let title = title.unwrap_or_else(|| y.join(", "));
+            apps::image::write_png(&output, &apps::curves::draw(&curves, &title, &x))?;
             Ok(())
         }
         Command::Plot {

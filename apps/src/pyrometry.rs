@@ -331,11 +331,11 @@ pub fn chart(rows: &[Row]) -> Image {
     let py = |v: f64| bottom as f64 - v / y1 * (bottom - top) as f64;
     let mut img = Image::new(WIDTH, HEIGHT, [255, 255, 255]);
     let frame = (left, right, top, bottom);
-    crate::series::linear_axes(&mut img, frame, (t0, t1), (0.0, y1), &|v| format!("{v:.0}"));
+    crate::curves::linear_axes(&mut img, frame, (t0, t1), (0.0, y1), &|v| format!("{v:.0}"));
     for (peak, colour) in [(true, RED), (false, BLUE)] {
         let value = |r: &Row| if peak { r.peak_temperature } else { r.temperature };
         let points: Vec<(f64, f64)> = rows.iter().map(|r| (px(r.time), py(value(r)))).collect();
-        crate::series::polyline(&mut img, &points, colour, 1);
+        crate::curves::polyline(&mut img, &points, colour, 1);
         for &(x, y) in &points {
             let (x, y) = (x.round() as usize, y.round() as usize);
             for dy in 0..5 {

@@ -1,8 +1,8 @@
 //! `amr lineout` over several plotfiles: one column per plotfile, sampled at the cell
-//! centres of the finest grid among them, and a chart of the curves (one per time) drawn
-//! by hand on [`Image`] with the bitmap font of `amr plot`.
+//! centres of the finest grid among them, and a chart of the curves (one per time).
 
-use crate::image::{draw_text, Image};
+use crate::curves::{draw, Curve};
+use crate::image::Image;
 use crate::postprocess::lineout_cells;
 use amr::plotfile::Plotfile;
 use std::fmt::Write;
@@ -86,145 +86,19 @@ pub fn csv(s: &Series) -> String {
     out
 }
 
-/// Image size of [`chart`], pixels.
-pub const WIDTH: usize = 640;
-pub const HEIGHT: usize = 480;
-
-/// Curve colours, in turn (matplotlib's tab10).
-pub const COLOURS: [[u8; 3]; 8] = [
-    [31, 119, 180],
-    [255, 127, 14],
-    [44, 160, 44],
-    [214, 39, 40],
-    [148, 103, 189],
-    [140, 86, 75],
-    [227, 119, 194],
-    [127, 127, 127],
-];
-
-/// One curve per plotfile of `s` (`field` against the `axis_name` coordinate), linear
-/// axes with five numbered grid lines each, a legend with the times at the top right.
+/// One curve per plotfile of `s` (`field` against the `axis_name` coordinate),
+/// labelled with its time ([`crate::curves::draw`]).
 pub fn chart(s: &Series, field: &str, axis_name: &str) -> Image {
-    let (left, right, top, bottom) = (100usize, 610usize, 40usize, 420usize);
-    let (mut x0, mut x1) = (
-        s.positions.first().copied().unwrap_or(0.0),
-        s.positions.last().copied().unwrap_or(1.0),
-    );
-    if x1 <= x0 {
-        (x0, x1) = (x0 - 0.5, x1 + 0.5);
-    }
-    let (mut y0, mut y1) = s
+    let curves: Vec<Curve> = s
         .columns
         .iter()
-        .flatten()
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-    if !y0.is_finite() {
-        (y0, y1) = (0.0, 1.0);
-    }
-    let pad = if y1 > y0 {
-        0.05 * (y1 - y0)
-    } else {
-        0.5 * y0.abs().max(1.0)
-    };
-    (y0, y1) = (y0 - pad, y1 + pad);
-    let px = |x: f64| left as f64 + (x - x0) / (x1 - x0) * (right - left) as f64;
-    let py = |v: f64| bottom as f64 - (v - y0) / (y1 - y0) * (bottom - top) as f64;
-    let mut img = Image::new(WIDTH, HEIGHT, [255, 255, 255]);
-    linear_axes(&mut img, (left, right, top, bottom), (x0, x1), (y0, y1), &|v| {
-        format!("{v:.2e}")
-    });
-    for (n, column) in s.columns.iter().enumerate() {
-        let colour = COLOURS[n % COLOURS.len()];
-        let points: Vec<(f64, f64)> = s
-            .positions
-            .iter()
-            .zip(column)
-            .filter(|(_, v)| v.is_finite())
-            .map(|(&x, &v)| (px(x), py(v)))
-            .collect();
-        polyline(&mut img, &points, colour, 2);
-        // Legend: a colour swatch and the time, one line each, top right.
-        let label = format!("T={:.3e}", s.times[n]);
-        let (lx, ly) = (right - 20 - label.len() * 8, top + 8 + 14 * n);
-        for dx in 0..10 {
-            for dy in 0..4 {
-                img.set(lx - 16 + dx, ly + 3 + dy, colour);
-            }
-        }
-        draw_text(&mut img, lx, ly, &label);
-    }
-    let title = format!("{field} along {axis_name}").to_uppercase();
-    draw_text(&mut img, left, 12, &title);
-    let axis_label = axis_name.to_uppercase();
-    draw_text(
-        &mut img,
-        (left + right) / 2 - axis_label.len() * 4,
-        bottom + 30,
-        &axis_label,
-    );
-    img
-}
-
-/// Grey grid lines at five evenly spaced values of each axis, numbered (x below in
-/// `{:.2e}`, y at the left by `y_label`), and the black frame of the plot area
-/// `(left, right, top, bottom)` spanning `xs` and `ys`. Shared with the pyrometry chart.
-pub(crate) fn linear_axes(
-    img: &mut Image,
-    (left, right, top, bottom): (usize, usize, usize, usize),
-    (x0, x1): (f64, f64),
-    (y0, y1): (f64, f64),
-    y_label: &dyn Fn(f64) -> String,
-) {
-    const BLACK: [u8; 3] = [0, 0, 0];
-    const GREY: [u8; 3] = [215, 215, 215];
-    let px = |x: f64| left as f64 + (x - x0) / (x1 - x0) * (right - left) as f64;
-    let py = |v: f64| bottom as f64 - (v - y0) / (y1 - y0) * (bottom - top) as f64;
-    let width = img.width;
-    for i in 0..=4 {
-        let (x, v) = (x0 + (x1 - x0) * i as f64 / 4.0, y0 + (y1 - y0) * i as f64 / 4.0);
-        let (cx, cy) = (px(x).round() as usize, py(v).round() as usize);
-        for yy in top..bottom {
-            img.set(cx, yy, GREY);
-        }
-        for xx in left..right {
-            img.set(xx, cy, GREY);
-        }
-        let label = format!("{x:.2e}");
-        let lx = cx.saturating_sub(label.len() * 4).min(width - label.len() * 8);
-        draw_text(img, lx, bottom + 8, &label);
-        let label = y_label(v);
-        draw_text(
-            img,
-            left.saturating_sub(8 + label.len() * 8),
-            cy.saturating_sub(5),
-            &label,
-        );
-    }
-    for x in left..=right {
-        img.set(x, top, BLACK);
-        img.set(x, bottom, BLACK);
-    }
-    for y in top..=bottom {
-        img.set(left, y, BLACK);
-        img.set(right, y, BLACK);
-    }
-}
-
-/// Straight lines of `colour` between successive pixel `points`, `thickness` pixels.
-pub(crate) fn polyline(img: &mut Image, points: &[(f64, f64)], colour: [u8; 3], thickness: usize) {
-    for w in points.windows(2) {
-        let steps = ((w[1].0 - w[0].0).abs().max((w[1].1 - w[0].1).abs()).ceil() as usize).max(1);
-        for k in 0..=steps {
-            let f = k as f64 / steps as f64;
-            let (x, y) = (w[0].0 + f * (w[1].0 - w[0].0), w[0].1 + f * (w[1].1 - w[0].1));
-            for dy in 0..thickness {
-                for dx in 0..thickness {
-                    img.set(x.round() as usize + dx, y.round() as usize + dy, colour);
-                }
-            }
-        }
-    }
+        .zip(&s.times)
+        .map(|(column, time)| Curve {
+            label: format!("T={time:.3e}"),
+            points: s.positions.iter().copied().zip(column.iter().copied()).collect(),
+        })
+        .collect();
+    draw(&curves, &format!("{field} along {axis_name}"), axis_name)
 }
 
 /// The files `amr plot` writes for `n` plotfiles: `output` itself for one; for several,

@@ -100,7 +100,7 @@ fn a_series_gives_one_column_per_time_and_a_plot() {
             .filter(|&(x, y)| pixels[3 * (y * 640 + x)..3 * (y * 640 + x) + 3] == c)
             .count()
     };
-    let counts: Vec<usize> = apps::series::COLOURS[..3].iter().map(|&c| count(c)).collect();
+    let counts: Vec<usize> = apps::curves::COLOURS[..3].iter().map(|&c| count(c)).collect();
     eprintln!("curve colour pixels {counts:?}");
     assert!(counts.iter().all(|&n| n > 0), "{counts:?}");
 
