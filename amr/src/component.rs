@@ -42,6 +42,14 @@ pub struct ComponentInfo {
     /// Sign the component takes in a mirror image across a wall normal to each axis:
     /// -1 for the vector component along that axis (normal momentum), +1 otherwise.
     pub reflect_parity: [f64; 3],
+    /// For [`Interpolation::ConservativeLinear`]: differences between neighbouring
+    /// coarse cells no larger than this are noise to the shared limiter. Where both
+    /// one-sided differences of this component are within it, the component imposes no
+    /// limit on its group (default 0: every extremum limits). A module sets a tiny
+    /// fraction of the component's physical scale, so that round-off or acoustic noise
+    /// in a resting material (a momentum of either sign) does not flatten the slopes of
+    /// its whole group, the temperature's among them.
+    pub limiter_noise: f64,
 }
 
 impl ComponentInfo {
@@ -52,6 +60,7 @@ impl ComponentInfo {
             reflux: Reflux::Conserved,
             interpolation: Interpolation::ConservativeLinear { group: 0 },
             reflect_parity: [1.0; 3],
+            limiter_noise: 0.0,
         }
     }
 

@@ -23,7 +23,8 @@
 //!    `s = minmod(2 (u - u[-1]), 2 (u[+1] - u), dc)`;
 //! 2. per axis, ONE factor for the cell and limiter group: `alpha_d = min over the
 //!    ConservativeLinear components of the group of s / dc` (components with `dc == 0`
-//!    impose nothing), so `0 <= alpha_d <= 1`;
+//!    impose nothing, nor do those whose one-sided differences are both within their
+//!    [`ComponentInfo::limiter_noise`]), so `0 <= alpha_d <= 1`;
 //! 3. every ConservativeLinear component uses its group's slope `alpha_d * dc` on axis
 //!    `d`, and the fine cell value is `u + sum_d alpha_d dc_d xi_d`, with `xi_d` the
 //!    offset of the fine cell centre from the coarse one in coarse cell widths.
@@ -263,16 +264,17 @@ enum Transfer {
     Unlimited,
 }
 
-/// Each component's transfer, and the components of each limiter group.
+/// Each component's transfer, and the components of each limiter group with their
+/// limiter noise.
 struct Transfers {
     kinds: Vec<Transfer>,
-    groups: Vec<Vec<usize>>,
+    groups: Vec<Vec<(usize, f64)>>,
 }
 
 impl Transfers {
     fn of(comps: &[ComponentInfo]) -> Self {
         let mut ids: Vec<usize> = Vec::new();
-        let mut groups: Vec<Vec<usize>> = Vec::new();
+        let mut groups: Vec<Vec<(usize, f64)>> = Vec::new();
         let kinds = comps
             .iter()
             .enumerate()
@@ -285,7 +287,7 @@ impl Transfers {
                         groups.push(Vec::new());
                         ids.len() - 1
                     });
-                    groups[n].push(c);
+                    groups[n].push((c, info.limiter_noise));
                     Transfer::Limited(n)
                 }
             })
@@ -297,12 +299,12 @@ impl Transfers {
 /// The shared per-axis limiting factors (step 2 of the module documentation) of the `n`
 /// coarse cells of one row starting at offset `row` of component 0's storage, into
 /// `factors` (`factors[d * n + i]` is `alpha_d` of cell `i`): the minimum over the
-/// components `members` (one limiter group) of `limited slope / central difference`, or
-/// 1 where no component imposes a limit. The neighbours along each used axis must be
-/// stored.
-fn limiting_factors(data: &[f64], cs: &Strides, row: usize, n: usize, members: &[usize], factors: &mut [f64]) {
+/// components `members` (one limiter group, each with its limiter noise) of `limited
+/// slope / central difference`, or 1 where no component imposes a limit. The neighbours
+/// along each used axis must be stored.
+fn limiting_factors(data: &[f64], cs: &Strides, row: usize, n: usize, members: &[(usize, f64)], factors: &mut [f64]) {
     factors.fill(1.0);
-    for &c in members {
+    for &(c, noise) in members {
         let base = c * cs.comp + row;
         for (d, alpha) in factors.chunks_exact_mut(n).enumerate() {
             let st = cs.axis[d];
@@ -310,7 +312,7 @@ fn limiting_factors(data: &[f64], cs: &Strides, row: usize, n: usize, members: &
             let centre = &data[base..base + n];
             let upper = &data[base + st..base + st + n];
             for (((a, &ul), &u), &ur) in alpha.iter_mut().zip(lower).zip(centre).zip(upper) {
-                *a = a.min(limiter_ratio(ul, u, ur));
+                *a = a.min(limiter_ratio(ul, u, ur, noise));
             }
         }
     }
@@ -321,16 +323,18 @@ fn limiting_factors(data: &[f64], cs: &Strides, row: usize, n: usize, members: &
 /// `dc = (ur - ul) / 2`, divided by `dc`, that is `min(|dc|, 2|dl|, 2|dr|) / |dc|` where
 /// `dl` and `dr` share a sign, 0 at an extremum (signs differ or one is zero), and 1 where
 /// `dc` is zero (no limit imposed). The signs are compared rather than the product
-/// `dl * dr` so that tiny differences cannot underflow to a spurious zero. Written without
-/// early returns so that the loop over cells vectorises.
+/// `dl * dr` so that tiny differences cannot underflow to a spurious zero. Also 1 where
+/// both `|dl|` and `|dr|` are within `noise` (the component's limiter noise): its
+/// variation there is not worth limiting the group for. Written without early returns
+/// so that the loop over cells vectorises.
 #[inline]
-fn limiter_ratio(ul: f64, u: f64, ur: f64) -> f64 {
+fn limiter_ratio(ul: f64, u: f64, ur: f64, noise: f64) -> f64 {
     let dl = u - ul;
     let dr = ur - u;
     let dc = 0.5 * (ur - ul);
     let monotone = (dl > 0.0 && dr > 0.0) || (dl < 0.0 && dr < 0.0);
     let ratio = dc.abs().min(2.0 * dl.abs()).min(2.0 * dr.abs()) / dc.abs();
-    if dc == 0.0 {
+    if dc == 0.0 || (dl.abs() <= noise && dr.abs() <= noise) {
         1.0
     } else if monotone {
         ratio

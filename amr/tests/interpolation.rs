@@ -350,6 +350,58 @@ fn limiter_groups_limit_apart() {
     }
 }
 
+/// Limiter noise: a group of a momentum oscillating at 1e-9 of either sign, unevenly (a resting
+/// material's noise, an extremum at every cell) and a linear energy `2 + 0.1 i`.
+/// Without noise the momentum zeroes the group's factor and the energy is prolonged
+/// piecewise constant; with a limiter noise of 1e-6 on the momentum the energy keeps
+/// its full slope (exact linear data, 1e-14) while the momentum stays within its noise.
+/// An energy that truly has an extremum is still limited.
+#[test]
+fn limiter_noise_keeps_a_noisy_component_from_flattening_its_group() {
+    let noisy = |noise: f64| {
+        vec![
+            ComponentInfo {
+                limiter_noise: noise,
+                ..ComponentInfo::conserved_vector_component("momentum", 0)
+            },
+            ComponentInfo::conserved_scalar("energy"),
+        ]
+    };
+    let valid = cube(1, 8);
+    let mut coarse = Patch::new(valid, [1, 0, 0], 2);
+    let sign = |i: i64| if i.rem_euclid(2) == 0 { 1.0 } else { -1.0 };
+    fill(&mut coarse, 0, |p| sign(p[0]) * 1e-9 * (1.0 + 0.1 * p[0] as f64));
+    fill(&mut coarse, 1, |p| 2.0 + 0.1 * p[0] as f64);
+    let ratio = 2;
+    let fine_valid = valid.refine(ratio, 1);
+    for (noise, kept) in [(0.0, false), (1e-6, true)] {
+        let mut fine = Patch::new(fine_valid, [0; 3], 2);
+        prolong(&coarse, &mut fine, &fine_valid, ratio, 1, &noisy(noise));
+        for p in fine_valid.cells() {
+            let ic = p[0].div_euclid(ratio);
+            let xi = (p[0] - ic * ratio) as f64 / ratio as f64 + 0.5 / ratio as f64 - 0.5;
+            let want = 2.0 + 0.1 * ic as f64 + if kept { 0.1 * xi } else { 0.0 };
+            assert!(
+                (fine.get(1, p) - want).abs() <= 1e-14,
+                "noise {noise}, cell {p:?}: {}",
+                fine.get(1, p)
+            );
+            assert!(
+                fine.get(0, p).abs() <= 2e-9,
+                "noise {noise}, cell {p:?}: momentum {}",
+                fine.get(0, p)
+            );
+        }
+    }
+    // A real extremum of the energy (a peak at cell 4) still zeroes the slope there.
+    fill(&mut coarse, 1, |p| 2.0 - 0.1 * (p[0] - 4).abs() as f64);
+    let mut fine = Patch::new(fine_valid, [0; 3], 2);
+    prolong(&coarse, &mut fine, &fine_valid, ratio, 1, &noisy(1e-6));
+    for p in fine_valid.cells().filter(|p| p[0].div_euclid(ratio) == 4) {
+        assert_eq!(fine.get(1, p), 2.0, "cell {p:?}");
+    }
+}
+
 /// UnlimitedLinear takes the central differences unlimited: across an extremum (the
 /// kink of |x - 0.5|, a level set's distance) and a jump alike, every fine value is
 /// `u + dc xi`, and the fine cells average back to the coarse value to round-off. A

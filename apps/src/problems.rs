@@ -157,6 +157,36 @@ fn problem_state(deck: &Deck, initial: &InitialDeck, physics: &dyn Module, geom:
             let vortex = Vortex::new(geom, &center, strength, gamma, primitive(physics, &base));
             Arc::new(move |x| to_conserved(&vortex.at(x)))
         }
+        InitialDeck::GaussianHotSpot {
+            base,
+            center,
+            width,
+            amplitude,
+        } => {
+            let period: Vec<Option<f64>> = (0..dim)
+                .map(|d| geom.periodic[d].then(|| geom.prob_hi[d] - geom.prob_lo[d]))
+                .collect();
+            let base_temperature = base
+                .temperature
+                .expect("validated: a hot spot's base gives its temperature");
+            // Every point converts its own temperature, so the closure owns a module
+            // of its own (the deck's materials are resolved: building reads no file).
+            let physics = modules::of(&deck.physics).build(dim);
+            Arc::new(move |x| {
+                let r2: f64 = (0..dim)
+                    .map(|d| {
+                        let r = x[d] - center[d];
+                        let r = period[d].map_or(r, |l| r - l * (r / l).round());
+                        r * r
+                    })
+                    .sum();
+                let state = StateDeck {
+                    temperature: Some(base_temperature + amplitude * (-r2 / (width * width)).exp()),
+                    ..base.clone()
+                };
+                conserved(physics.as_ref(), &state)
+            })
+        }
         InitialDeck::ShearLayer {
             inner,
             outer,

@@ -313,6 +313,39 @@ fn validate_initial(deck: &Deck, dim: usize) -> Result<(), Refusal> {
                 );
             }
         }
+        InitialDeck::GaussianHotSpot {
+            base,
+            center,
+            width,
+            amplitude,
+        } => {
+            if modules::of(&deck.physics).has_void() {
+                return refuse(
+                    "initial",
+                    "GaussianHotSpot is a problem of one material: with the MultiMaterial module, \
+                     place a hot region with Regions",
+                );
+            }
+            validate_state(deck, dim, base, "initial.base")?;
+            let Some(t) = base.temperature else {
+                return refuse(
+                    "initial.base.temperature",
+                    "is missing: a hot spot's base state gives its temperature",
+                );
+            };
+            if center.len() != dim || center.iter().any(|c| !c.is_finite()) {
+                return refuse("initial.center", format!("needs {dim} finite entries"));
+            }
+            if !(*width > 0.0 && width.is_finite()) {
+                return refuse("initial.width", format!("is {width}; it must be a positive length"));
+            }
+            if !(amplitude.is_finite() && t + amplitude > 0.0) {
+                return refuse(
+                    "initial.amplitude",
+                    format!("is {amplitude}; it must be finite and leave the centre above 0 K (base {t} K)"),
+                );
+            }
+        }
         InitialDeck::ShearLayer {
             inner,
             outer,

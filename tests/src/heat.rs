@@ -1,4 +1,4 @@
-//! Exact solutions of the heat equation `dT/dt = D d2T/dx2` for conduction tests, and
+//! Exact solutions of the heat equation `dT/dt = D lap T` for conduction tests, and
 //! the error function they need (not in Rust's standard library).
 
 use std::f64::consts::PI;
@@ -64,6 +64,42 @@ impl PeriodicSlab {
     }
 }
 
+/// A Gaussian hot spot `base + amplitude e^(-|x - c|^2 / w^2)` in `lengths.len()`
+/// dimensions at t = 0, periodic with period `lengths[d]` on each axis, diffusing with
+/// diffusivity `diffusivity`: `T = base + amplitude (w^2 / s^2)^(d/2) prod_d
+/// e^(-(x_d - c_d)^2 / s^2)` with `s^2 = w^2 + 4 D t`, summed over periodic images.
+/// The profile is a product over axes, so its cell average is the product of 1-D means.
+#[derive(Clone, Debug)]
+pub struct PeriodicGaussian {
+    pub center: Vec<f64>,
+    pub width: f64,
+    pub amplitude: f64,
+    pub base: f64,
+    pub lengths: Vec<f64>,
+    pub diffusivity: f64,
+}
+
+impl PeriodicGaussian {
+    /// The mean of `T(., t)` over the cell `[lo_d, hi_d]` of each axis, `t >= 0`.
+    pub fn cell_average(&self, lo: &[f64], hi: &[f64], t: f64) -> f64 {
+        let s2 = self.width * self.width + 4.0 * self.diffusivity * t;
+        let s = s2.sqrt();
+        let mut product = self.amplitude;
+        for d in 0..self.lengths.len() {
+            let (a, b) = (lo[d], hi[d]);
+            // Mean over [a, b] of e^(-(x - c)^2 / s^2), c over the images, with the
+            // amplitude factor w / s of this axis.
+            let mut mean = 0.0;
+            for image in -3..=3 {
+                let c = self.center[d] + image as f64 * self.lengths[d];
+                mean += 0.5 * PI.sqrt() * s * (erf((b - c) / s) - erf((a - c) / s)) / (b - a);
+            }
+            product *= self.width / s * mean;
+        }
+        self.base + product
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,5 +138,35 @@ mod tests {
         assert!((mean - 350.0).abs() < 1e-10, "{mean}");
         let at_centre = s.cell_average(0.5 - 1e-7, 0.5 + 1e-7, 1e-4);
         assert!((at_centre - 400.0).abs() < 1e-6, "{at_centre}");
+    }
+
+    /// The Gaussian's excess heat, `amplitude (sqrt(pi) w)^d` on an unbounded domain,
+    /// stays as it spreads, and a thin cell at the centre holds the decayed peak
+    /// `amplitude (w^2 / s^2)^(d/2)`.
+    #[test]
+    fn periodic_gaussian_conserves_its_heat_and_decays_at_the_centre() {
+        for dim in [1usize, 2] {
+            let g = PeriodicGaussian {
+                center: vec![0.5; dim],
+                width: 0.05,
+                amplitude: 100.0,
+                base: 300.0,
+                lengths: vec![1.0; dim],
+                diffusivity: 0.01,
+            };
+            for t in [0.0, 0.1] {
+                let excess = g.cell_average(&vec![0.0; dim], &vec![1.0; dim], t) - 300.0;
+                let want = 100.0 * (PI.sqrt() * 0.05f64).powi(dim as i32);
+                assert!(
+                    (excess - want).abs() < 1e-12 * want,
+                    "{dim}-D at {t}: {excess} vs {want}"
+                );
+            }
+            let t = 0.01;
+            let s2 = 0.05f64.powi(2) + 4.0 * 0.01 * t;
+            let peak = g.cell_average(&vec![0.5 - 1e-7; dim], &vec![0.5 + 1e-7; dim], t) - 300.0;
+            let want = 100.0 * (0.05f64.powi(2) / s2).powf(dim as f64 / 2.0);
+            assert!((peak - want).abs() < 1e-6, "{dim}-D peak {peak} vs {want}");
+        }
     }
 }

@@ -13,24 +13,49 @@
 //! convergence in space and time (fixed CFL), and on two levels (subcycled) the
 //! total energy conserved to round-off with the conduction fluxes refluxed.
 //!
-//! Measured (t = 50 us, L1 of T): 32 cells 0.252 K, 64 3.67e-2, 128 9.04e-3, 256
-//! 2.25e-3 K (orders 2.78, 2.02, 2.00); two levels (64 + ratio 2) 9.2e-2 K, energy
-//! drift 9e-16.
+//! A Gaussian hot spot (`GaussianHotSpot`, exact solution
+//! [`verification::heat::PeriodicGaussian`]) checks the order on one and two levels in
+//! 1-D and on two levels in 2-D.
+//!
+//! Measured (t = 50 us, L1 of T):
+//! - slab, one level: 32 cells 0.252 K, 64 3.67e-2, 128 9.04e-3, 256 2.25e-3 K (orders
+//!   2.78, 2.02, 2.00); two levels (64 + ratio 2) 1.17e-2 K, energy drift 1.6e-15;
+//! - Gaussian (width 1 mm, 100 K), one level: 32 cells 7.77e-2 K, 64 1.87e-2, 128
+//!   4.55e-3, 256 1.13e-3 (orders 2.05, 2.04, 2.01); two levels (the core above 310 K
+//!   refined): 2.52e-2, 6.77e-3, 1.72e-3, 4.32e-4 (orders 1.90, 1.98, 1.99), energy
+//!   drift at most 5.4e-15; 2-D on two levels, 32^2 6.92e-3 K and 64^2 1.87e-3 K (order
+//!   1.89), energy drift 4.5e-15.
+//!
+//! Before the solid's components carried a limiter noise (`ComponentInfo::
+//! limiter_noise`), two levels converged at order 0.7 (Gaussian, 128 to 256 cells:
+//! 4.35e-3 to 2.34e-3 K) and the slab on two levels erred by 9.2e-2 K.
 
-use verification::harness::{composite_field_1d, plot_field, run_text, worst};
-use verification::heat::PeriodicSlab;
+use apps::run::RunOutcome;
+use verification::harness::{composite_cells, composite_field_1d, plot_field, run_text, worst};
+use verification::heat::{PeriodicGaussian, PeriodicSlab};
 
 const LENGTH: f64 = 1.0e-2;
 const FINAL_TIME: f64 = 5.0e-5;
 
-fn deck(cells: usize, max_level: usize) -> String {
+/// The conducting bar (or square) of side `LENGTH` on `cells` cells per axis (one entry
+/// per axis), periodic, with `max_level` refined levels over the
+/// cells that `criterion` tags (its RON text), from the initial condition `initial`.
+fn deck(cells: &[usize], max_level: usize, criterion: &str, initial: &str) -> String {
+    let dim = cells.len();
+    let list = |v: &str| vec![v; dim].join(", ");
+    let cells = cells.iter().map(|c| c.to_string()).collect::<Vec<_>>().join(", ");
+    let boundaries = ["x", "y", "z"][..dim]
+        .iter()
+        .map(|a| format!("{a}: (lo: Periodic, hi: Periodic)"))
+        .collect::<Vec<_>>()
+        .join(", ");
     format!(
         r#"(
-    title: "conduction: a hot slab in a periodic bar",
-    geometry: (cells: [{cells}], prob_lo: [0.0], prob_hi: [{LENGTH:e}]),
-    boundaries: (x: (lo: Periodic, hi: Periodic)),
+    title: "conduction in a periodic bar",
+    geometry: (cells: [{cells}], prob_lo: [{zero}], prob_hi: [{length}]),
+    boundaries: ({boundaries}),
     amr: (max_grid_size: 32, blocking_factor: 4, max_level: {max_level}, n_error_buf: 2,
-          criteria: [(name: "front", criterion: Gradient(field: "temperature", threshold: 4.0))]),
+          criteria: [(name: "hot", criterion: {criterion})]),
     time: (final_time: {FINAL_TIME:e}, cfl: 0.5),
     physics: Solid(
         material: (
@@ -41,14 +66,86 @@ fn deck(cells: usize, max_level: usize) -> String {
         ),
         conduction: true,
     ),
-    initial: Regions(
+    initial: {initial},
+    output: (plot_initial: false),
+)"#,
+        zero = list("0.0"),
+        length = list(&format!("{LENGTH:e}")),
+    )
+}
+
+/// The hot slab `[LENGTH / 4, 3 LENGTH / 4]` at 400 K in the 300 K bar (1-D), its
+/// fronts refined.
+fn slab_deck(cells: usize, max_level: usize) -> String {
+    deck(
+        &[cells],
+        max_level,
+        r#"Gradient(field: "temperature", threshold: 4.0)"#,
+        r#"Regions(
         background: (material: "conductor", density: 1000.0, velocity: [0.0], temperature: 300.0),
         regions: [(shape: Box(lo: [2.5e-3], hi: [7.5e-3]),
                    state: (material: "conductor", density: 1000.0, velocity: [0.0], temperature: 400.0))],
-    ),
-    output: (plot_initial: false),
-)"#
+    )"#,
     )
+}
+
+/// Width of the Gaussian hot spot: `s^2 = w^2 + 4 D t` grows five-fold by `FINAL_TIME`.
+const WIDTH: f64 = 1.0e-3;
+
+/// A Gaussian hot spot of 100 K over 300 K, width [`WIDTH`], at the centre of the bar
+/// or square of `cells.len()` axes, refined where it is above 310 K (at the end the
+/// core of about half the domain's width).
+fn gaussian_deck(cells: &[usize], max_level: usize) -> String {
+    let dim = cells.len();
+    let zeros = vec!["0.0"; dim].join(", ");
+    let centre = vec![format!("{:e}", 0.5 * LENGTH); dim].join(", ");
+    deck(
+        cells,
+        max_level,
+        r#"Above(field: "temperature", value: 310.0)"#,
+        &format!(
+            r#"GaussianHotSpot(
+        base: (material: "conductor", density: 1000.0, velocity: [{zeros}], temperature: 300.0),
+        center: [{centre}], width: {WIDTH:e}, amplitude: 100.0,
+    )"#
+        ),
+    )
+}
+
+fn exact_gaussian(dim: usize) -> PeriodicGaussian {
+    PeriodicGaussian {
+        center: vec![0.5 * LENGTH; dim],
+        width: WIDTH,
+        amplitude: 100.0,
+        base: 300.0,
+        lengths: vec![LENGTH; dim],
+        diffusivity: 2.0e4 / (1000.0 * 1000.0),
+    }
+}
+
+/// L1 error (per volume) of the temperature of the composite data (the finest cell
+/// covering each point) against the exact Gaussian, and the run's worst relative
+/// energy drift.
+fn gaussian_errors(ran: &RunOutcome) -> (f64, f64) {
+    let dim = ran.levels[0].geom.dim;
+    let exact = exact_gaussian(dim);
+    let values: Vec<Vec<f64>> = (0..ran.levels.len())
+        .map(|l| plot_field(ran, l, "temperature"))
+        .collect();
+    let mut error = 0.0;
+    for (l, q) in composite_cells(&ran.levels) {
+        let geom = &ran.levels[l].geom;
+        let dx = geom.dx();
+        let lo: Vec<f64> = (0..dim).map(|d| q[d] as f64 * dx[d]).collect();
+        let hi: Vec<f64> = (0..dim).map(|d| lo[d] + dx[d]).collect();
+        let volume: f64 = dx[..dim].iter().product();
+        let t = values[l][geom.domain.offset(q)];
+        error += (t - exact.cell_average(&lo, &hi, FINAL_TIME)).abs() * volume;
+    }
+    let e = ran.physics.solid().unwrap().layout().energy;
+    let first = &ran.integrals[0];
+    let drift = worst(ran.integrals.iter().map(|v| (v[e] - first[e]).abs() / first[e].abs()));
+    (error / LENGTH.powi(dim as i32), drift)
 }
 
 fn exact() -> PeriodicSlab {
@@ -76,7 +173,7 @@ fn l1_error(profile: &[(f64, f64, f64)]) -> f64 {
 fn a_hot_slab_conducts_at_second_order() {
     let mut errors = Vec::new();
     for cells in [32, 64, 128, 256] {
-        let ran = run_text(&format!("conduction_{cells}"), &deck(cells, 0));
+        let ran = run_text(&format!("conduction_{cells}"), &slab_deck(cells, 0));
         let t = plot_field(&ran, 0, "temperature");
         let dx = LENGTH / cells as f64;
         let profile: Vec<(f64, f64, f64)> = t
@@ -109,7 +206,7 @@ fn a_hot_slab_conducts_at_second_order() {
 
 #[test]
 fn conduction_on_two_levels_conserves_energy_and_follows_the_exact_solution() {
-    let ran = run_text("conduction_amr", &deck(64, 1));
+    let ran = run_text("conduction_amr", &slab_deck(64, 1));
     assert_eq!(ran.levels.len(), 2, "the fronts are refined");
     let e = ran.physics.solid().unwrap().layout().energy;
     let first = &ran.integrals[0];
@@ -122,10 +219,61 @@ fn conduction_on_two_levels_conserves_energy_and_follows_the_exact_solution() {
     );
     assert!(mass_drift < 1e-14, "mass drifts by {mass_drift:e}");
     assert!(energy_drift < 1e-14, "energy drifts by {energy_drift:e}");
-    // Measured 9.2e-2 K, between the uniform grids of 32 cells (0.25 K) and of the
-    // coarse level's 64 (3.7e-2 K): the fine cells beside each coarse-fine face err by
-    // 0.4 K. Their ghost cells are prolonged piecewise constant: the solid's components
-    // share one limiter group, and the round-off motion of the bar (1e-6 m/s of either
-    // sign) makes the momentum's MC slope, hence the group's factor, zero there.
-    assert!(error < 0.25, "error {error}");
+    // Measured 1.17e-2 K, between the uniform grids of the coarse level's 64 cells
+    // (3.7e-2 K) and of the fine level's 128 (9.0e-3 K). Before the solid's components
+    // had a limiter noise it was 9.2e-2 K: the round-off motion of the bar (1e-6 m/s of
+    // either sign) zeroed the momentum's MC slope, hence the group's, and the fine
+    // ghost cells were prolonged piecewise constant.
+    assert!(error < 1.5e-2, "error {error}");
+}
+
+/// The Gaussian hot spot in 1-D on one level, and on two (the hot core refined, ratio
+/// 2): the error falls at second order in both, and with two levels the total energy
+/// stays to round-off.
+#[test]
+fn a_gaussian_hot_spot_conducts_at_second_order_on_one_and_two_levels() {
+    for max_level in [0, 1] {
+        let mut errors = Vec::new();
+        for cells in [32, 64, 128, 256] {
+            let ran = run_text(
+                &format!("gaussian_{cells}_{max_level}"),
+                &gaussian_deck(&[cells], max_level),
+            );
+            assert_eq!(ran.levels.len(), max_level + 1);
+            let (error, drift) = gaussian_errors(&ran);
+            eprintln!(
+                "1-D, {cells} cells, {} levels, {} steps: L1 error {error:.3e} K, energy drift {drift:.1e}",
+                max_level + 1,
+                ran.integrals.len() - 1
+            );
+            assert!(drift < 1e-14, "energy drifts by {drift:e}");
+            errors.push(error);
+        }
+        let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+        eprintln!("{} levels: orders {orders:?}", max_level + 1);
+        for &order in &orders[1..] {
+            assert!(order > 1.8 && order < 2.3, "order {order}");
+        }
+    }
+}
+
+/// The Gaussian hot spot in 2-D on two levels: the error against the exact (product)
+/// solution falls at second order and the energy stays to round-off.
+#[test]
+fn a_gaussian_hot_spot_conducts_at_second_order_in_2d_on_two_levels() {
+    let mut errors = Vec::new();
+    for cells in [32, 64] {
+        let ran = run_text(&format!("gaussian_2d_{cells}"), &gaussian_deck(&[cells, cells], 1));
+        assert_eq!(ran.levels.len(), 2);
+        let (error, drift) = gaussian_errors(&ran);
+        eprintln!(
+            "2-D, {cells}^2 cells and a level, {} steps: L1 error {error:.3e} K, energy drift {drift:.1e}",
+            ran.integrals.len() - 1
+        );
+        assert!(drift < 1e-14, "energy drifts by {drift:e}");
+        errors.push(error);
+    }
+    let order = (errors[0] / errors[1]).log2();
+    eprintln!("2-D order {order}");
+    assert!(order > 1.8, "order {order}");
 }

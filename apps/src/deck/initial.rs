@@ -42,6 +42,18 @@ pub enum InitialDeck {
         center: Vec<f64>,
         strength: f64,
     },
+    /// A Gaussian hot spot: the `base` state (which gives its `temperature`) with the
+    /// temperature raised by `amplitude` e^(-r^2 / width^2) at distance r from `center`
+    /// (the nearest periodic image on periodic axes), at the base density and velocity.
+    /// Smooth, and the heat equation's exact solution from it is a Gaussian that
+    /// widens (`width^2 + 4 D t`), so it measures conduction's order of accuracy; a
+    /// hot spot with a smooth edge for ignition studies.
+    GaussianHotSpot {
+        base: StateDeck,
+        center: Vec<f64>,
+        width: f64,
+        amplitude: f64,
+    },
     /// A periodic shear layer (2-D): `inner` state for |y - centre| < width / 2 moving
     /// at +speed along x, `outer` at -speed, with tanh profiles of thickness `thickness`
     /// and a transverse velocity perturbation of amplitude `perturbation`.

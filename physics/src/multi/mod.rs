@@ -106,6 +106,7 @@ impl MultiMaterial {
                 reflux: Reflux::None,
                 interpolation: Interpolation::UnlimitedLinear,
                 reflect_parity: [1.0; 3],
+                limiter_noise: 0.0,
             });
         }
         let mut plot_names = vec!["material".to_string()];

@@ -152,6 +152,15 @@ impl Solid {
             components.push(ComponentInfo::conserved_scalar(&format!("rho_Y_{name}")));
         }
         debug_assert_eq!(components.len(), layout.ncomp);
+        let eos = &material.eos;
+        let rho0 = eos.reference_density();
+        let p0 = eos.pressure(rho0, eos.reference_energy());
+        set_limiter_noise(
+            &mut components,
+            &layout,
+            rho0,
+            eos.sound_speed(rho0, eos.reference_energy()),
+        );
         let thermal_strength = material.strength.as_ref().is_some_and(|s| {
             s.melt != Melt::Never
                 || matches!(
@@ -159,9 +168,6 @@ impl Solid {
                     YieldModel::JohnsonCook(_) | YieldModel::ModifiedJohnsonCook(_)
                 )
         });
-        let eos = &material.eos;
-        let rho0 = eos.reference_density();
-        let p0 = eos.pressure(rho0, eos.reference_energy());
         let reference_stiffness = rho0 * material.strength.as_ref().map_or(0.0, |s| s.shear_modulus_at(p0));
         Solid {
             layout,
@@ -274,6 +280,35 @@ impl Solid {
         })
     }
 }
+
+/// Limiter noise of the solid's conserved components: [`LIMITER_NOISE`] of each one's
+/// scale at the reference state (density `rho0`, sound speed `c0`): `rho0` for the
+/// partial densities, `rho0 c0` for momentum, `rho0 c0^2` for energies and `rho0^2
+/// c0^2` for the stored `rho S_ij`. Acoustic and round-off motion of a resting solid
+/// (momentum of either sign) then leaves the group's slopes to the components that
+/// vary, the energy of a hot spot among them, so that a conducting hot spot's
+/// coarse-fine ghost cells are prolonged linearly, not piecewise constant.
+fn set_limiter_noise(components: &mut [ComponentInfo], layout: &Layout, rho0: f64, c0: f64) {
+    let energy = rho0 * c0 * c0;
+    let mut scale = vec![0.0; layout.ncomp];
+    scale[0] = rho0;
+    scale[1..=layout.dim].fill(rho0 * c0);
+    scale[layout.energy] = energy;
+    scale[layout.stress..layout.stress + layout.nstress].fill(rho0 * energy);
+    scale[layout.plastic_strain] = rho0;
+    scale[layout.plastic_energy] = energy;
+    scale[layout.elastic_energy] = energy;
+    scale[layout.species..layout.species + layout.nspecies].fill(rho0);
+    for (info, s) in components.iter_mut().zip(scale) {
+        info.limiter_noise = LIMITER_NOISE * s;
+    }
+}
+
+/// The fraction of a component's reference scale below which its variation between
+/// neighbouring coarse cells is noise to the prolongation limiter: a velocity of 1e-6
+/// of the sound speed (mm/s in a metal), a temperature difference of 1e-6 c0^2 / Cv
+/// (0.03 K in aluminium).
+const LIMITER_NOISE: f64 = 1e-6;
 
 impl PhysicsModule for Solid {
     fn components(&self) -> &[ComponentInfo] {
