@@ -862,3 +862,59 @@ fn bad_solid_materials_of_a_multi_material_deck_are_refused_clearly() {
         "{err}"
     );
 }
+
+#[test]
+fn bad_gaussian_hot_spots_are_refused_clearly() {
+    let deck = |base: &str, rest: &str| {
+        format!(
+            r#"(
+    geometry: (cells: [16], prob_lo: [0.0], prob_hi: [1e-4]),
+    boundaries: (x: (lo: Periodic, hi: Periodic)),
+    time: (final_time: 1e-9),
+    physics: Solid(material: "estane", conduction: true),
+    initial: GaussianHotSpot(base: (material: "estane", density: 1190.0, velocity: [0.0], {base}), {rest}),
+)"#
+        )
+    };
+    let good = "center: [5e-5], width: 1e-5, amplitude: 500.0";
+    for (name, base, rest, field) in [
+        ("hot-spot-pressure", "pressure: 0.0", good, "initial.base.temperature"),
+        (
+            "hot-spot-width",
+            "temperature: 300.0",
+            "center: [5e-5], width: -1e-5, amplitude: 500.0",
+            "initial.width",
+        ),
+        (
+            "hot-spot-center",
+            "temperature: 300.0",
+            "center: [5e-5, 0.0], width: 1e-5, amplitude: 500.0",
+            "initial.center",
+        ),
+        (
+            "hot-spot-cold",
+            "temperature: 300.0",
+            "center: [5e-5], width: 1e-5, amplitude: -400.0",
+            "initial.amplitude",
+        ),
+    ] {
+        let err = refused(name, &deck(base, rest), &[]);
+        assert!(err.contains(field), "{name}: {err}");
+    }
+    // The good one runs. The centre is a cell face, so the hottest initial cells hold
+    // the mean of 300 + 500 e^(-x^2 / w^2) over [0, 0.625 w]: 300 + 500 (sqrt(pi) / 2)
+    // erf(0.625) / 0.625 = 741.87 K (erf(0.625) = 0.6232409), which
+    // the three-point Gauss average of each cell gives within 0.05 K.
+    let (output, _, out, _dir) = run_deck("hot-spot-good", &deck("temperature: 300.0", good), &[]);
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let info = amr(&["info", out.join("plt00000").to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&info.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("temperature"))
+        .unwrap();
+    let values: Vec<f64> = line.split_whitespace().skip(1).map(|v| v.parse().unwrap()).collect();
+    let want = 300.0 + 500.0 * 0.5 * std::f64::consts::PI.sqrt() * 0.6232409 / 0.625;
+    assert!((values[1] - want).abs() < 0.05, "{line}: hottest {want}");
+    assert!((values[0] - 300.0).abs() < 1e-3, "{line}");
+}
