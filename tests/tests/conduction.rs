@@ -277,3 +277,143 @@ fn a_gaussian_hot_spot_conducts_at_second_order_in_2d_on_two_levels() {
     eprintln!("2-D order {order}");
     assert!(order > 1.8, "order {order}");
 }
+
+/// Two conducting materials side by side in the multi-material module, 1-D, walls at
+/// both ends: `a` on [0, L/2] with a hot slab [0, L/8] at 400 K over 300 K, `b` on
+/// [L/2, L] at 300 K, both the test conductor. The interface is adiabatic: `a` follows
+/// the exact solution with insulated ends at 0 and L/2 (the slab [-L/8, L/8] of period
+/// L), its last cell warming by 0.8 K, while `b` stays at 300 K (had the interface
+/// conducted, b's first cell would have warmed by about as much) and each material's
+/// energy stays; on one level and on two (the slab's fronts refined).
+///
+/// Both start at 300 K, the same pressure, so that the test sees conduction alone: b
+/// at 350 K would push on a with its thermal pressure (0.05 Pa at the test material's
+/// Grueneisen parameter of 1e-9) and move the interface by 1e-10 m, which changes the
+/// materials' energies on their cells by 1e-8 relative.
+#[test]
+fn heat_conducts_within_each_material_not_across_their_interface() {
+    let conductor = r#"(
+            name: "conductor",
+            eos: BirchMurnaghan((rho0: 1000.0, k0: 1.0e6, k0_prime: 4.0, gruneisen: Constant(1.0e-9), e0: 0.0)),
+            thermal: (reference_temperature: 300.0, specific_heat: Constant(1000.0)),
+            conductivity: Constant(2.0e4),
+        )"#;
+    let state = |m: &str, t: f64| format!(r#"(material: "{m}", density: 1000.0, velocity: [0.0], temperature: {t:?})"#);
+    let exact = PeriodicSlab {
+        lo: -0.125 * LENGTH,
+        hi: 0.125 * LENGTH,
+        ..exact()
+    };
+    for max_level in [0, 1] {
+        let text = format!(
+            r#"(
+    title: "conduction in two materials",
+    geometry: (cells: [128], prob_lo: [0.0], prob_hi: [{LENGTH:e}]),
+    boundaries: (x: (lo: Reflecting, hi: Reflecting)),
+    // A buffer of 6 cells: super-stepped, this conductor's fronts spread sqrt(D dt) =
+    // 1.5e-4 m, two coarse cells, per coarse step; with a buffer of 2 they leave the
+    // fine level between regrids and the two-level error grows to 1.8e-2 K, above one
+    // level's (at CFL 0.125 a buffer of 2 is enough: 2.8e-3 K).
+    amr: (max_grid_size: 32, blocking_factor: 4, max_level: {max_level}, n_error_buf: 6,
+          criteria: [(name: "front", criterion: Gradient(field: "temperature", threshold: 1.0))]),
+    time: (final_time: {FINAL_TIME:e}, cfl: 0.5),
+    physics: MultiMaterial(materials: [
+        (name: "a", model: Solid(material: {conductor}, conduction: true)),
+        (name: "b", model: Solid(material: {conductor}, conduction: true)),
+    ]),
+    initial: Regions(
+        background: {b},
+        regions: [(shape: Box(lo: [-1.0], hi: [{half:e}]), state: {a}),
+                  (shape: Box(lo: [-1.0], hi: [{eighth:e}]), state: {hot})],
+    ),
+    output: (plot_initial: false),
+)"#,
+            b = state("b", 300.0),
+            a = state("a", 300.0),
+            hot = state("a", 400.0),
+            half = 0.5 * LENGTH,
+            eighth = 0.125 * LENGTH,
+        );
+        let ran = run_text(&format!("conduction_two_materials_{max_level}"), &text);
+        // The start: one step of a picosecond (a run takes at least one step).
+        let start = run_text(
+            &format!("conduction_two_materials_start_{max_level}"),
+            &text.replace(&format!("final_time: {FINAL_TIME:e}"), "final_time: 1e-12"),
+        );
+        let profile = composite_field_1d(&ran, "temperature");
+        let (mut error, mut b_off, mut a_last) = (0.0, 0.0f64, 0.0);
+        for &(x0, x1, t) in &profile {
+            if x1 <= 0.5 * LENGTH + 1e-12 {
+                error += (t - exact.cell_average(x0, x1, FINAL_TIME)).abs() * (x1 - x0);
+                a_last = t;
+            } else {
+                b_off = b_off.max((t - 300.0).abs());
+            }
+        }
+        let error = error / (0.5 * LENGTH);
+        // Each material's energy on its own cells, against the initial state's: a's
+        // relative, b's absolute (it holds almost none at 300 K, the reference state).
+        let change = |m: &str| material_energy(&ran, m) - material_energy(&start, m);
+        let (drift_a, change_b) = ((change("a") / material_energy(&start, "a")).abs(), change("b").abs());
+        let totals = ran.summary.totals.as_ref().expect("totals");
+        let energy = totals.names.iter().position(|n| n == "total_energy").unwrap();
+        eprintln!(
+            "two materials, {} levels: L1 error of a {error:.3e} K, its last cell {a_last:.4} K, b off 300 K by at \
+             most {b_off:.1e} K; energy drift of a {drift_a:.1e}, change of b {change_b:.1e} J/m^2, drift of the \
+             fraction-weighted total {:.1e}",
+            max_level + 1,
+            totals.relative_drift[energy]
+        );
+        assert_eq!(ran.levels.len(), max_level + 1);
+        assert!(
+            a_last > 300.5,
+            "a's last cell at {a_last} K: the test would not see heat cross"
+        );
+        assert!(b_off < 1e-6, "b changed by {b_off} K");
+        // Measured 9.6e-3 K on one level of 128 cells, 3.8e-3 K with the fine level.
+        let bound = if max_level == 0 { 1.2e-2 } else { 5e-3 };
+        assert!(error < bound, "error {error}");
+        // Measured 5.9e-13: a's last cell, 0.8 K warmer, pushes on b with 8e-4 Pa more
+        // and the interface moves at about 2.5e-8 m/s, carrying some 1e-7 J/m^2 of a's
+        // energy E u across (the one-material tests show conduction alone conserving
+        // energy to round-off).
+        assert!(drift_a < 1e-11, "a's energy drifts by {drift_a:e}");
+        // Heat a's last cell's 0.8 K across would have put about 30 J/m^2 into b.
+        assert!(change_b < 1e-6, "b's energy changed by {change_b:e} J/m^2");
+    }
+}
+
+/// The energy of material `name` on the composite cells it occupies (its level set
+/// negative), per area.
+fn material_energy(ran: &RunOutcome, name: &str) -> f64 {
+    let names: Vec<String> = ran
+        .physics
+        .module()
+        .components()
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    let index = |n: &str| {
+        names
+            .iter()
+            .position(|c| c == n)
+            .unwrap_or_else(|| panic!("no {n} in {names:?}"))
+    };
+    let (energy, levelset) = (
+        index(&format!("{name}.total_energy")),
+        index(&format!("levelset_{name}")),
+    );
+    let mut sum = 0.0;
+    for (l, q) in composite_cells(&ran.levels) {
+        let level = &ran.levels[l];
+        let patch = level
+            .patches
+            .iter()
+            .find(|p| p.valid.contains(q))
+            .expect("a valid cell");
+        if patch.get(levelset, q) < 0.0 {
+            sum += patch.get(energy, q) * level.geom.dx()[0];
+        }
+    }
+    sum
+}

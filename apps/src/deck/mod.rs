@@ -295,14 +295,18 @@ pub enum PhaseDeck {
         p_inf: f64,
     },
     /// An elastoplastic solid of the material library, by file or inline (as in the
-    /// `Solid` module's `material`), with the `Solid` module's `reaction` and
-    /// `specific_heat` switches (default: inert, the material file's specific heat).
+    /// `Solid` module's `material`), with the `Solid` module's `reaction`,
+    /// `specific_heat` and `conduction` switches (default: inert, the material file's
+    /// specific heat, no conduction). Heat conducts within the material only: its
+    /// interfaces are adiabatic (`physics::multi`).
     Solid {
         material: MaterialDeck,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         reaction: Option<ReactionDeck>,
         #[serde(default, skip_serializing_if = "Option::is_none")]
         specific_heat: Option<SpecificHeat>,
+        #[serde(default, skip_serializing_if = "is_false")]
+        conduction: bool,
     },
 }
 

@@ -48,19 +48,19 @@ impl MultiDeck<'_> {
     }
 }
 
-/// A solid entry as the `Solid` module's section (without conduction: heat does not
-/// cross the module's interfaces yet), so that both validate and build alike.
+/// A solid entry as the `Solid` module's section, so that both validate and build alike.
 fn solid_deck(model: &PhaseDeck) -> Option<SolidDeck<'_>> {
     match model {
         PhaseDeck::Solid {
             material,
             reaction,
             specific_heat,
+            conduction,
         } => Some(SolidDeck {
             material,
             reaction,
             specific_heat,
-            conduction: false,
+            conduction: *conduction,
         }),
         PhaseDeck::Gas { .. } => None,
     }
@@ -92,7 +92,7 @@ impl ModuleDeck for MultiDeck<'_> {
                     material,
                     reaction,
                     specific_heat,
-                    ..
+                    conduction,
                 } = loaded
                 else {
                     unreachable!("a solid section loads as one")
@@ -101,6 +101,7 @@ impl ModuleDeck for MultiDeck<'_> {
                     material,
                     reaction,
                     specific_heat,
+                    conduction,
                 };
                 changed = true;
             }

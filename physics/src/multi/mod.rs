@@ -20,8 +20,12 @@
 //!
 //! Components: each material's solver's components as `<material>.<component>`, in
 //! the deck's order of the materials, then `levelset_<material>` for each.
+//!
+//! Heat conducts within each conducting material, not across its interfaces
+//! ([`conduction`]).
 
 pub mod cells;
+pub mod conduction;
 pub mod ghost;
 pub mod levelset;
 pub mod phase;
@@ -208,6 +212,21 @@ impl MultiMaterial {
         let data = state.data.as_slice().expect("patch data is contiguous");
         let storage = data[self.offsets[m] * len..(self.offsets[m] + n) * len].to_vec();
         Patch::with_storage(state.valid, state.ghost, n, storage)
+    }
+
+    /// Material m's components of `state` as a patch of their own, with the density
+    /// of every cell that m does not occupy (`material`, from [`Self::materials_present`])
+    /// zeroed: m's solver then leaves those cells alone in its split step and its
+    /// diffusion limit.
+    fn own_cells_only(&self, state: &Patch, material: &[i32], m: usize) -> Patch {
+        let mut own = self.material_patch(state, m);
+        let data = own.data.as_slice_mut().expect("contiguous");
+        for (o, &k) in material.iter().enumerate() {
+            if k != m as i32 {
+                data[o] = 0.0;
+            }
+        }
+        own
     }
 
     /// Copies material m's patch back into `state`'s valid cells.
@@ -461,6 +480,21 @@ impl PhysicsModule for MultiMaterial {
         }
     }
 
+    fn diffusion_rhs(
+        &self,
+        state: &Patch,
+        geom: &PatchGeometry,
+        t: f64,
+        rhs: &mut Array4<f64>,
+        fluxes: &mut FaceFluxes,
+    ) {
+        conduction::rhs(self, state, geom, t, rhs, fluxes);
+    }
+
+    fn diffusion_max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64 {
+        conduction::max_dt(self, state, geom)
+    }
+
     fn max_dt(&self, state: &Patch, geom: &PatchGeometry) -> f64 {
         let mut rate: f64 = 0.0;
         for m in 0..self.phases.len() {
@@ -613,16 +647,8 @@ impl PhysicsModule for MultiMaterial {
             if !material.contains(&(m as i32)) {
                 continue;
             }
-            let mut own = self.material_patch(state, m);
+            let mut own = self.own_cells_only(state, &material, m);
             let mine = m as i32;
-            {
-                let data = own.data.as_slice_mut().expect("contiguous");
-                for (o, &k) in material.iter().enumerate() {
-                    if k != mine {
-                        data[o] = 0.0;
-                    }
-                }
-            }
             self.phases[m].solver().split_step(&mut own, geom, t, dt)?;
             let n = own.ncomp();
             let from = own.data.as_slice().expect("contiguous");

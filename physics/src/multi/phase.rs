@@ -140,6 +140,11 @@ pub trait Phase: Send + Sync {
     /// A state at rest the material can hold (its ambient state), for a ghost cell
     /// that no star state or extension reached and whose old value is not admissible.
     fn quiet(&self) -> PhaseState;
+
+    /// Whether heat conducts in the material (its solver has a diffusion operator).
+    fn conducts(&self) -> bool {
+        false
+    }
 }
 
 /// A stiffened gas (ideal gas when p_inf = 0) with the Euler module as its solver.
@@ -245,6 +250,10 @@ impl SolidPhase {
 impl Phase for SolidPhase {
     fn name(&self) -> &str {
         &self.name
+    }
+
+    fn conducts(&self) -> bool {
+        self.solid.conducts()
     }
 
     fn solver(&self) -> &dyn PhysicsModule {

@@ -54,10 +54,15 @@ pub fn rhs(solid: &Solid, state: &Patch, geom: &PatchGeometry, rhs: &mut Array4<
     });
 }
 
-/// The forward-Euler limit of [`rhs`] on the valid cells of `state`.
+/// The forward-Euler limit of [`rhs`] on the valid cells of `state` that hold material
+/// (positive density: the multi-material module zeroes the density of the cells of
+/// other materials in a material's copy of the state).
 pub fn max_dt(solid: &Solid, state: &Patch, geom: &PatchGeometry) -> f64 {
     let mut diffusivity: f64 = 0.0;
     for_each_cell(state, solid.layout.ncomp, &state.valid, |_, u| {
+        if u[0] <= 0.0 || u[0].is_nan() {
+            return;
+        }
         let (c, t, chi) = thermal_state(solid, u);
         diffusivity = diffusivity.max(chi / (c.rho * solid.material.thermal.cv(c.rho, t)));
     });

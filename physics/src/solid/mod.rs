@@ -180,6 +180,11 @@ impl Solid {
         }
     }
 
+    /// Whether heat conducts ([`conduction`]).
+    pub fn conducts(&self) -> bool {
+        self.conduction
+    }
+
     /// The chemistry, when the module reacts.
     pub fn chemistry(&self) -> Option<&reaction::Chemistry> {
         self.reaction.as_ref()
