@@ -1,4 +1,5 @@
-//! A 1-D (slab) and a 2-D (cylinder) hot spot in reacting, conducting HMX (issue #15): the solid module with
+//! A 1-D (slab) and a 2-D (cylinder) hot spot in reacting, conducting HMX (issue #15), on
+//! one level and the slab on two: the solid module with
 //! Tarver's chemistry and heat conduction (RKL2) against the independent
 //! reaction-diffusion calculation of [`verification::hot_spot`], the critical hot-spot
 //! temperature bracketed in both.
@@ -127,7 +128,10 @@
 //! - module (CFL 0.5, 1469 steps): 128 cells quenches at 1165.6 K, ignites at
 //!   1170.3 K; 256 cells 1165.2 and 1168.0 K (about 1 s and 4 s a run);
 //! - the default test: 1155.5 K (1 % below the reference's 1167.2 K) ends at 740 K,
-//!   1178.9 K (1 % above) at 3310 K; 2.6 s in all.
+//!   1178.9 K (1 % above) at 3310 K; 2.6 s in all;
+//! - on two levels (64 cells, ratio 2 where T > 400 K: 56 and 80 of the 128 fine cells
+//!   at the end): 739.999 K and 3309.618 K against the uniform 128 cells' 740.005 K and
+//!   3309.623 K.
 //!
 //! - cylinder (ignored test; radius 0.1 um, 0.5 um square quarter plane on 80 x 80
 //!   cells, reference in r on 160 cells): reference quenches at 1192.2 K, ignites at
@@ -265,13 +269,18 @@ fn double_parentheses(text: &str, variant: &str) -> String {
 }
 
 fn deck(hot: f64, cells: usize) -> String {
+    deck_with_amr(hot, cells, &format!("max_grid_size: {cells}, blocking_factor: 4"))
+}
+
+/// [`deck`] with the `amr` section's fields `amr`.
+fn deck_with_amr(hot: f64, cells: usize, amr: &str) -> String {
     let material = constant_density_hmx();
     format!(
         r#"(
     title: "1-D hot spot in HMX at {hot} K",
     geometry: (cells: [{cells}], prob_lo: [0.0], prob_hi: [{LENGTH:e}]),
     boundaries: (x: (lo: Reflecting, hi: Reflecting)),
-    amr: (max_grid_size: {cells}, blocking_factor: 4),
+    amr: ({amr}),
     time: (final_time: {FINAL_TIME:e}, cfl: 0.5),
     physics: Solid(material: {material}, reaction: (), conduction: true),
     initial: Regions(
@@ -311,6 +320,42 @@ fn a_slab_hot_spot_quenches_below_and_ignites_above_the_reference_critical_tempe
         start.elapsed().as_secs_f64()
     );
     check_verdicts("hot spot", (cold, below), (hot, above));
+}
+
+/// The slab hot spot on two levels, 64 cells and a level of ratio 2 wherever the
+/// temperature is above 400 K (the hot layer and its heat front, the fine cells those
+/// of the 128-cell grid): the same verdicts 1 % either side of the reference's critical
+/// temperature as on the uniform 128 cells, and end temperatures close to theirs.
+#[test]
+fn a_refined_slab_hot_spot_gives_the_verdicts_of_the_uniform_fine_grid() {
+    let (lo, hi) = reference_bracket(256, 2.0e-10);
+    let critical = 0.5 * (lo + hi);
+    let amr = r#"max_grid_size: 32, blocking_factor: 4, max_level: 1, n_error_buf: 2,
+          criteria: [(name: "hot", criterion: Above(field: "temperature", value: 400.0))]"#;
+    let mut peaks = Vec::new();
+    for hot in [critical * (1.0 - MARGIN), critical * (1.0 + MARGIN)] {
+        let ran = run_text(&format!("hot_spot_amr_{hot:.0}"), &deck_with_amr(hot, 64, amr));
+        assert_eq!(ran.levels.len(), 2, "the hot layer is refined");
+        let peak = (0..2)
+            .flat_map(|l| plot_field(&ran, l, "temperature"))
+            .fold(f64::MIN, f64::max);
+        let (uniform, _) = module_peak(hot, 128);
+        eprintln!(
+            "two levels: {hot:.1} K ends at {peak:.3} K ({} steps, {:?} cells per level at the end), on 128 \
+             uniform cells at {uniform:.3} K",
+            ran.integrals.len() - 1,
+            ran.summary.cells_per_level
+        );
+        peaks.push((hot, peak, uniform));
+    }
+    check_verdicts("refined hot spot", (peaks[0].0, peaks[0].1), (peaks[1].0, peaks[1].1));
+    // The quenching one is the sensitive one (its end temperature is what is left
+    // after 200 ns of conduction against the chemistry).
+    let (_, below, uniform_below) = peaks[0];
+    assert!(
+        (below - uniform_below).abs() < 0.02 * uniform_below,
+        "{below} K against {uniform_below} K"
+    );
 }
 
 /// The bracket by bisection in both calculations, and the reference's own accuracy:
