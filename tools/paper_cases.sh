@@ -17,7 +17,7 @@
 # --reuse, a run whose folder already holds its run_summary.json is not run again.
 # DIR (default: out/paper_cases in the repository) is relative to the current folder.
 # The program is $AMR (default: target/release/amr, built when missing). The reduced
-# resolution of the decks takes about 40 minutes on 2 cores for the whole matrix.
+# resolution of the decks takes about 25 minutes on 2 cores for the whole matrix.
 set -euo pipefail
 
 OUT=out/paper_cases
