@@ -67,6 +67,12 @@ impl DebyeSpecificHeat {
         self.theta0 * ratio.powf(self.a) * (self.b * g).exp()
     }
 
+    /// `Cv` at `temperature` where the Debye temperature is `theta`, the floor applied.
+    fn cv_at(&self, temperature: f64, theta: f64) -> f64 {
+        let f = self.rational(temperature / theta);
+        self.floor.map_or(f, |floor| f.max(floor))
+    }
+
     /// The rational form `f(y)` without the floor, J/(kg K).
     pub fn rational(&self, y: f64) -> f64 {
         if y <= 0.0 {
@@ -143,10 +149,7 @@ impl SpecificHeat {
     pub fn cv(&self, temperature: f64, rho: f64) -> f64 {
         match self {
             SpecificHeat::Constant(cv) => *cv,
-            SpecificHeat::Debye(d) => {
-                let f = d.rational(temperature / d.theta(rho));
-                d.floor.map_or(f, |floor| f.max(floor))
-            }
+            SpecificHeat::Debye(d) => d.cv_at(temperature, d.theta(rho)),
         }
     }
 
@@ -170,22 +173,7 @@ impl SpecificHeat {
     pub fn integral(&self, from: f64, to: f64, rho: f64) -> f64 {
         match self {
             SpecificHeat::Constant(cv) => cv * (to - from),
-            SpecificHeat::Debye(d) => {
-                let (lo, hi, sign) = if to >= from {
-                    (from.max(0.0), to.max(0.0), 1.0)
-                } else {
-                    (to.max(0.0), from.max(0.0), -1.0)
-                };
-                let theta = d.theta(rho);
-                let value = match (d.floor, d.floor_crossing(theta)) {
-                    (Some(floor), Some(t_star)) => {
-                        let floor_part = floor * (hi.min(t_star) - lo).max(0.0);
-                        floor_part + d.rational_integral(lo.max(t_star), hi, theta)
-                    }
-                    _ => d.rational_integral(lo, hi, theta),
-                };
-                sign * value
-            }
+            SpecificHeat::Debye(d) => DebyeAtDensity::new(d, rho).integral(from, to),
         }
     }
 
@@ -193,44 +181,84 @@ impl SpecificHeat {
     pub fn invert(&self, t_ref: f64, energy: f64, rho: f64) -> f64 {
         match self {
             SpecificHeat::Constant(cv) => (t_ref + energy / cv).max(0.0),
-            SpecificHeat::Debye(_) => {
-                // Energy of absolute zero: below it there is no temperature.
-                let e_zero = self.integral(t_ref, 0.0, rho);
-                if energy <= e_zero {
-                    return 0.0;
-                }
-                // Newton from the high side converges monotonically because the
-                // integral is convex in T (Cv non-decreasing); a bisection bracket
-                // guards the steps.
-                let cv_ref = self.cv(t_ref, rho).max(1e-300);
-                let mut lo = 0.0;
-                let mut hi = t_ref.max(1.0);
-                while self.integral(t_ref, hi, rho) < energy {
-                    hi *= 2.0;
-                    if hi > 1e9 {
-                        return hi;
-                    }
-                }
-                let mut t = (t_ref + energy / cv_ref).clamp(lo, hi);
-                for _ in 0..100 {
-                    let residual = self.integral(t_ref, t, rho) - energy;
-                    if residual > 0.0 {
-                        hi = t;
-                    } else {
-                        lo = t;
-                    }
-                    let cv = self.cv(t, rho);
-                    let mut next = t - residual / cv;
-                    if !(next > lo && next < hi && next.is_finite()) {
-                        next = 0.5 * (lo + hi);
-                    }
-                    if (next - t).abs() <= 1e-12 * t.max(1.0) {
-                        return next;
-                    }
-                    t = next;
-                }
-                t
+            SpecificHeat::Debye(d) => DebyeAtDensity::new(d, rho).invert(t_ref, energy),
+        }
+    }
+}
+
+/// A Debye specific heat at one density: its Debye temperature and the temperature at
+/// which it leaves its floor, found once for the several integrals that an inversion
+/// takes (each a root find and a `powf` and `exp` otherwise).
+struct DebyeAtDensity<'a> {
+    d: &'a DebyeSpecificHeat,
+    theta: f64,
+    /// The floor and the temperature below which it holds, when there is a floor.
+    floor: Option<(f64, f64)>,
+}
+
+impl<'a> DebyeAtDensity<'a> {
+    fn new(d: &'a DebyeSpecificHeat, rho: f64) -> Self {
+        let theta = d.theta(rho);
+        let floor = d.floor.zip(d.floor_crossing(theta));
+        DebyeAtDensity { d, theta, floor }
+    }
+
+    fn cv(&self, temperature: f64) -> f64 {
+        self.d.cv_at(temperature, self.theta)
+    }
+
+    /// `int_{from}^{to} Cv dT` (negative when `to < from`), J/kg.
+    fn integral(&self, from: f64, to: f64) -> f64 {
+        let (lo, hi, sign) = if to >= from {
+            (from.max(0.0), to.max(0.0), 1.0)
+        } else {
+            (to.max(0.0), from.max(0.0), -1.0)
+        };
+        let value = match self.floor {
+            Some((floor, t_star)) => {
+                let floor_part = floor * (hi.min(t_star) - lo).max(0.0);
+                floor_part + self.d.rational_integral(lo.max(t_star), hi, self.theta)
+            }
+            None => self.d.rational_integral(lo, hi, self.theta),
+        };
+        sign * value
+    }
+
+    /// The temperature `T >= 0` with `int_{t_ref}^{T} Cv dT = energy`.
+    fn invert(&self, t_ref: f64, energy: f64) -> f64 {
+        // Energy of absolute zero: below it there is no temperature.
+        let e_zero = self.integral(t_ref, 0.0);
+        if energy <= e_zero {
+            return 0.0;
+        }
+        // Newton from the high side converges monotonically because the integral is
+        // convex in T (Cv non-decreasing); a bisection bracket guards the steps.
+        let cv_ref = self.cv(t_ref).max(1e-300);
+        let mut lo = 0.0;
+        let mut hi = t_ref.max(1.0);
+        while self.integral(t_ref, hi) < energy {
+            hi *= 2.0;
+            if hi > 1e9 {
+                return hi;
             }
         }
+        let mut t = (t_ref + energy / cv_ref).clamp(lo, hi);
+        for _ in 0..100 {
+            let residual = self.integral(t_ref, t) - energy;
+            if residual > 0.0 {
+                hi = t;
+            } else {
+                lo = t;
+            }
+            let mut next = t - residual / self.cv(t);
+            if !(next > lo && next < hi && next.is_finite()) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - t).abs() <= 1e-12 * t.max(1.0) {
+                return next;
+            }
+            t = next;
+        }
+        t
     }
 }
