@@ -6,6 +6,7 @@ use physics::materials::eos::{
     BirchMurnaghan, ColdCurve, Eos, EosModel, Expansion, Gruneisen, IdealGas, MieGruneisen, StiffenedGas, Tension,
 };
 use physics::materials::load_material;
+use physics::materials::numerics::gauss_legendre;
 
 fn material_eos(name: &str) -> EosModel {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -265,6 +266,43 @@ fn isentrope_cold_curve_is_consistent_with_the_eos() {
         let pc = mg.cold_pressure(rho);
         let p = mg.pressure(rho, mg.e0 + mg.cold_energy(rho));
         assert!((pc - p).abs() < 1e-9 * mg.k0(), "x = {x}: {pc} vs {p}");
+    }
+}
+
+/// The cold isentrope's energy, `rho^Gamma0 int_{rho0}^{rho} F(r) r^(-2-Gamma0) dr`,
+/// against the same integral on 400 Gauss-Legendre panels (split at the tensile
+/// cutoff), for the paper's aluminium and an Estane-like MG whose Hugoniot limit
+/// `x = s / (s - 1)` = 1.83 is close. Measured: at most 6.4e-17 of `c0^2` from tension
+/// to x = 1.6; 5.9e-11 at x = 1.75 beside the limit, where the panels reach their cap
+/// of 8 (the fixed 8 panels used before gave the same).
+#[test]
+fn isentrope_energy_matches_a_fine_quadrature() {
+    let al = MieGruneisen {
+        rho0: 2785.0,
+        c0: 5386.0,
+        s: 1.339,
+        gamma0: 2.0,
+        e0: 0.0,
+        tension: Tension::Isentropic { cutoff: 0.85 },
+        cold_curve: ColdCurve::Isentrope,
+    };
+    let estane = estane_like(Tension::Isentropic { cutoff: 0.85 }, ColdCurve::Isentrope);
+    for (name, mg) in [("aluminium", &al), ("estane-like", &estane)] {
+        let g = mg.gamma0;
+        let integrand = |r: f64| mg.reference_curve(r).0 * r.powf(-2.0 - g);
+        for x in [0.7, 0.84, 0.86, 0.95, 0.999, 1.001, 1.05, 1.2, 1.4, 1.6, 1.75] {
+            let rho = x * mg.rho0;
+            let cut = 0.85 * mg.rho0;
+            let integral = if rho < cut {
+                gauss_legendre(integrand, mg.rho0, cut, 400) + gauss_legendre(integrand, cut, rho, 400)
+            } else {
+                gauss_legendre(integrand, mg.rho0, rho, 400)
+            };
+            let fine = rho.powf(g) * integral;
+            let difference = (mg.cold_energy(rho) - fine).abs() / (mg.c0 * mg.c0);
+            let bound = if x > 1.7 { 1e-10 } else { 1e-15 };
+            assert!(difference < bound, "{name} at x = {x}: {difference:e} of c0^2");
+        }
     }
 }
 

@@ -135,21 +135,37 @@ impl MieGruneisen {
     /// Energy above `e0` on the isentrope through the ambient state. For
     /// `p = Gamma0 rho u + F(rho)`, `du/drho = p / rho^2` is linear in `u`, so
     /// `u(rho) = rho^Gamma0 int_{rho0}^{rho} F(r) r^(-2-Gamma0) dr`, integrated by
-    /// Gauss-Legendre quadrature split at the tensile cutoff (where `F'` jumps).
+    /// Gauss-Legendre quadrature split at the tensile cutoff (where `F'` jumps). The
+    /// integrand has poles at `r = 0` and, for `s > 1`, at the Hugoniot's limit
+    /// `x = s / (s - 1)`; panels at most 0.15 `rho0` wide and at most 0.3 of the
+    /// distance to that limit keep the 8-point rule's error near `(0.075 / 0.85)^16`,
+    /// 1e-17, and below `(0.15 / 1.15)^16`, 7e-15, beside the limit (at most 8 panels,
+    /// as before this rule). Most cells are within 0.15 `rho0` of the reference and take
+    /// one panel of 16 points: this runs for every cell's temperature (Johnson-Cook,
+    /// melting), and 8 fixed panels made it a fifth of a flyer run's time.
     fn isentrope_energy(&self, rho: f64) -> f64 {
         let g = self.gamma0;
         let integrand = |r: f64| self.reference_curve(r).0 * r.powf(-2.0 - g);
+        let limit = (self.s > 1.0).then(|| self.s / (self.s - 1.0) * self.rho0);
+        let panels = |a: f64, b: f64, most: usize| {
+            let width = limit.map_or(0.15 * self.rho0, |l| (0.15 * self.rho0).min(0.3 * (l - a.max(b))));
+            if width > 0.0 {
+                (((b - a).abs() / width).ceil() as usize).clamp(1, most)
+            } else {
+                most
+            }
+        };
         let mut integral = 0.0;
         let mut lo = self.rho0;
         let hi = rho;
         if let Tension::Isentropic { cutoff } = self.tension {
             let rc = cutoff * self.rho0;
             if hi < rc {
-                integral += gauss_legendre(integrand, lo, rc, 4);
+                integral += gauss_legendre(integrand, lo, rc, panels(lo, rc, 4));
                 lo = rc;
             }
         }
-        integral += gauss_legendre(integrand, lo, hi, 8);
+        integral += gauss_legendre(integrand, lo, hi, panels(lo, hi, 8));
         rho.powf(g) * integral
     }
 }
