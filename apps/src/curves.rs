@@ -109,7 +109,6 @@ pub(crate) fn linear_axes(
     (y0, y1): (f64, f64),
     y_label: &dyn Fn(f64) -> String,
 ) {
-    const BLACK: [u8; 3] = [0, 0, 0];
     const GREY: [u8; 3] = [215, 215, 215];
     let px = |x: f64| left as f64 + (x - x0) / (x1 - x0) * (right - left) as f64;
     let py = |v: f64| bottom as f64 - (v - y0) / (y1 - y0) * (bottom - top) as f64;
@@ -134,6 +133,12 @@ pub(crate) fn linear_axes(
             &label,
         );
     }
+    frame(img, (left, right, top, bottom));
+}
+
+/// The black frame of the plot area `(left, right, top, bottom)`.
+pub(crate) fn frame(img: &mut Image, (left, right, top, bottom): (usize, usize, usize, usize)) {
+    const BLACK: [u8; 3] = [0, 0, 0];
     for x in left..=right {
         img.set(x, top, BLACK);
         img.set(x, bottom, BLACK);

@@ -88,14 +88,7 @@ pub(crate) fn error_against_cost(points: &[Point], x_label: &str, y_label: &str)
             }
         }
     }
-    for x in LEFT..=RIGHT {
-        img.set(x, TOP, BLACK);
-        img.set(x, BOTTOM, BLACK);
-    }
-    for y in TOP..=BOTTOM {
-        img.set(LEFT, y, BLACK);
-        img.set(RIGHT, y, BLACK);
-    }
+    crate::curves::frame(&mut img, (LEFT, RIGHT, TOP, BOTTOM));
     draw_text(
         &mut img,
         LEFT,
