@@ -432,7 +432,7 @@ impl PhysicsModule for MultiMaterial {
                     for (c, v) in u.iter_mut().enumerate() {
                         *v = own[c * cells.len + o];
                     }
-                    velocity[o] = self.phases[m].state(&u).velocity;
+                    velocity[o] = self.phases[m].velocity(&u);
                 }
                 Some(velocity)
             })

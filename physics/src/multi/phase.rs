@@ -110,6 +110,13 @@ pub trait Phase: Send + Sync {
     /// The state of the conserved components `u`.
     fn state(&self, u: &[f64]) -> PhaseState;
 
+    /// The velocity of the conserved components `u`, bit for bit that of
+    /// [`Phase::state`], without its equation-of-state calls (the level sets need only
+    /// the velocity, on every cell of every stage).
+    fn velocity(&self, u: &[f64]) -> [f64; 3] {
+        self.state(u).velocity
+    }
+
     /// The conserved components of state `w`, into `u`.
     fn conserved(&self, w: &PhaseState, u: &mut [f64]);
 
@@ -258,6 +265,16 @@ impl Phase for SolidPhase {
 
     fn solver(&self) -> &dyn PhysicsModule {
         &self.solid
+    }
+
+    fn velocity(&self, u: &[f64]) -> [f64; 3] {
+        // As `CellState::new` divides.
+        let inv_rho = 1.0 / u[0];
+        let mut velocity = [0.0; 3];
+        for (d, v) in velocity.iter_mut().enumerate().take(self.solid.dim()) {
+            *v = u[1 + d] * inv_rho;
+        }
+        velocity
     }
 
     fn state(&self, u: &[f64]) -> PhaseState {
