@@ -57,19 +57,26 @@ run() {
     "$AMR" run "inputs/paper/$1.ron" --out "$dir" --quiet ${OVERRIDES[@]+"${OVERRIDES[@]}"}
 }
 
-# plot_at DIR TIME: the plotfile of DIR nearest in time to TIME (seconds).
-plot_at() {
+# times DIR: "TIME PLOTFILE" per plotfile of DIR, into DIR/plotfile_times (read once).
+times() {
     local p
     for p in "$1"/plt*; do
         echo "$("$AMR" info "$p" | awk 'NR == 1 { print $4 }') $p"
-    done | awk -v t="$2" '
+    done > "$1/plotfile_times"
+}
+
+# plot_at DIR TIME: the plotfile of DIR nearest in time to TIME (seconds).
+plot_at() {
+    awk -v t="$2" '
         { d = $1 - t; if (d < 0) d = -d; if (best == "" || d < best) { best = d; path = $2 } }
-        END { print path }'
+        END { print path }' "$1/plotfile_times"
 }
 
 if [ "$ONLY" != sec3_3 ]; then
     run sec3_1_flyer
     run sec3_1_pulse
+    times "$OUT/sec3_1_flyer"
+    times "$OUT/sec3_1_pulse"
     # The paper's Fig. 2 times (ns) on the centreline x = 40 um.
     for ns in 3 5 9 14 26; do
         for setup in A B; do
