@@ -85,9 +85,6 @@ pub fn validate(deck: &Deck) -> Result<(), Refusal> {
     if !(t.cfl > 0.0 && t.cfl <= 1.0) {
         return refuse("time.cfl", format!("is {}; it must lie in (0, 1]", t.cfl));
     }
-    if t.max_steps == 0 {
-        return refuse("time.max_steps", "must be at least 1");
-    }
     if let Some(dt) = t.fixed_dt {
         if !(dt > 0.0 && dt.is_finite()) {
             return refuse("time.fixed_dt", "must be positive and finite");

@@ -918,3 +918,26 @@ fn bad_gaussian_hot_spots_are_refused_clearly() {
     assert!((values[1] - want).abs() < 0.05, "{line}: hottest {want}");
     assert!((values[0] - 300.0).abs() < 1e-3, "{line}");
 }
+
+#[test]
+fn zero_steps_write_the_initial_state_and_stop() {
+    for plot_initial in ["true", "false"] {
+        let (output, _, out, _dir) = run_deck(
+            &format!("zero-steps-{plot_initial}"),
+            GOOD,
+            &["time.max_steps=0", &format!("output.plot_initial={plot_initial}")],
+        );
+        assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+        let plots: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .filter_map(|e| Some(e.ok()?.file_name().to_string_lossy().into_owned()))
+            .filter(|n| n.starts_with("plt"))
+            .collect();
+        assert_eq!(plots, ["plt00000"], "plot_initial {plot_initial}");
+        let summary = std::fs::read_to_string(out.join("run_summary.json")).unwrap();
+        assert!(
+            summary.contains("\"steps\": 0,") && summary.contains("\"final_time\": 0.0"),
+            "{summary}"
+        );
+    }
+}

@@ -335,11 +335,12 @@ fn heat_conducts_within_each_material_not_across_their_interface() {
             eighth = 0.125 * LENGTH,
         );
         let ran = run_text(&format!("conduction_two_materials_{max_level}"), &text);
-        // The start: one step of a picosecond (a run takes at least one step).
+        // The initial state: the same deck with no step.
         let start = run_text(
             &format!("conduction_two_materials_start_{max_level}"),
-            &text.replace(&format!("final_time: {FINAL_TIME:e}"), "final_time: 1e-12"),
+            &text.replace("cfl: 0.5)", "cfl: 0.5, max_steps: 0)"),
         );
+        assert_eq!(start.summary.steps, 0);
         let profile = composite_field_1d(&ran, "temperature");
         let (mut error, mut b_off, mut a_last) = (0.0, 0.0f64, 0.0);
         for &(x0, x1, t) in &profile {

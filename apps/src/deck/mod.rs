@@ -226,7 +226,7 @@ pub struct TimeDeck {
     #[serde(default = "default_cfl")]
     pub cfl: f64,
     /// Stop after this many level-0 steps even if `final_time` is not reached (default:
-    /// 1000000).
+    /// 1000000); 0 writes the initial state (plotfile, summary) and takes no step.
     #[serde(default = "default_max_steps")]
     pub max_steps: u64,
     /// A fixed step instead of the CFL one (convergence studies); the run checks it
