@@ -29,7 +29,7 @@ while [ $# -gt 0 ]; do
         --out) OUT=$(realpath -m "$2"); shift 2 ;;
         --only) ONLY=$2; shift 2 ;;
         --reuse) REUSE=1; shift ;;
-        -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
         --*) echo "paper_cases.sh: unknown option $1" >&2; exit 2 ;;
         *) OVERRIDES+=("$1"); shift ;;
     esac
