@@ -27,6 +27,18 @@ fn estane_like(tension: Tension, cold_curve: ColdCurve) -> MieGruneisen {
     }
 }
 
+/// A Birch-Murnaghan EOS with HMX's parameters (K0 = 13.34 GPa, K0' = 9.8, Gamma 1.1).
+fn hmx_like_bm(expansion: Expansion) -> BirchMurnaghan {
+    BirchMurnaghan {
+        rho0: 1900.0,
+        k0: 13.34e9,
+        k0_prime: 9.8,
+        gruneisen: Gruneisen::Constant(1.1),
+        e0: 0.0,
+        expansion,
+    }
+}
+
 fn all_models() -> Vec<(&'static str, EosModel)> {
     vec![
         (
@@ -56,14 +68,7 @@ fn all_models() -> Vec<(&'static str, EosModel)> {
         ),
         (
             "bm-const",
-            EosModel::BirchMurnaghan(BirchMurnaghan {
-                rho0: 1900.0,
-                k0: 13.34e9,
-                k0_prime: 9.8,
-                gruneisen: Gruneisen::Constant(1.1),
-                e0: 0.0,
-                expansion: Expansion::Extrapolated,
-            }),
+            EosModel::BirchMurnaghan(hmx_like_bm(Expansion::Extrapolated)),
         ),
         (
             "bm-menikoff-gamma",
@@ -78,14 +83,7 @@ fn all_models() -> Vec<(&'static str, EosModel)> {
         ),
         (
             "bm-spinodal",
-            EosModel::BirchMurnaghan(BirchMurnaghan {
-                rho0: 1900.0,
-                k0: 13.34e9,
-                k0_prime: 9.8,
-                gruneisen: Gruneisen::Constant(1.1),
-                e0: 0.0,
-                expansion: Expansion::Spinodal,
-            }),
+            EosModel::BirchMurnaghan(hmx_like_bm(Expansion::Spinodal)),
         ),
         ("hmx.ron", material_eos("hmx")),
         ("aluminum.ron", material_eos("aluminum")),
@@ -310,14 +308,7 @@ fn isentrope_energy_matches_a_fine_quadrature() {
 fn birch_murnaghan_matches_eq_s2_11_by_hand() {
     // eq. S2.11 evaluated independently at x = rho/rho0 = 1.3, K0 = 13.34 GPa,
     // K0' = 9.8: 1.5 K0 (x^(7/3) - x^(5/3)) (1 + 0.75 (K0'-4)(x^(2/3) - 1)).
-    let bm = BirchMurnaghan {
-        rho0: 1900.0,
-        k0: 13.34e9,
-        k0_prime: 9.8,
-        gruneisen: Gruneisen::Constant(1.1),
-        e0: 0.0,
-        expansion: Expansion::Extrapolated,
-    };
+    let bm = hmx_like_bm(Expansion::Extrapolated);
     let x: f64 = 1.3;
     let expected =
         1.5 * 13.34e9 * (x.powf(7.0 / 3.0) - x.powf(5.0 / 3.0)) * (1.0 + 0.75 * 5.8 * (x.powf(2.0 / 3.0) - 1.0));

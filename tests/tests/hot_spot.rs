@@ -274,14 +274,28 @@ fn deck(hot: f64, cells: usize) -> String {
 
 /// [`deck`] with the `amr` section's fields `amr`.
 fn deck_with_amr(hot: f64, cells: usize, amr: &str) -> String {
-    let material = constant_density_hmx();
+    let title = format!("1-D hot spot in HMX at {hot} K");
+    slab_deck(
+        &title,
+        &constant_density_hmx(),
+        hot,
+        cells,
+        amr,
+        "Reflecting",
+        FINAL_TIME,
+    )
+}
+
+/// The slab hot spot of `material` (a material name in quotes or an inline material):
+/// a hot layer at `hot` K beside the reflecting wall at x = 0, `far` the other face.
+fn slab_deck(title: &str, material: &str, hot: f64, cells: usize, amr: &str, far: &str, final_time: f64) -> String {
     format!(
         r#"(
-    title: "1-D hot spot in HMX at {hot} K",
+    title: "{title}",
     geometry: (cells: [{cells}], prob_lo: [0.0], prob_hi: [{LENGTH:e}]),
-    boundaries: (x: (lo: Reflecting, hi: Reflecting)),
+    boundaries: (x: (lo: Reflecting, hi: {far})),
     amr: ({amr}),
-    time: (final_time: {FINAL_TIME:e}, cfl: 0.5),
+    time: (final_time: {final_time:e}, cfl: 0.5),
     physics: Solid(material: {material}, reaction: (), conduction: true),
     initial: Regions(
         background: (material: "hmx_epp", density: {DENSITY}, velocity: [0.0], temperature: {COLD}),
@@ -478,22 +492,9 @@ fn check_verdicts(what: &str, cold: (f64, f64), hot: (f64, f64)) {
 /// The slab hot spot with hydrodynamics: `material` (a material name in quotes or an
 /// inline material) itself, strength and Grüneisen pressure on, the far face `far`.
 fn hydro_deck(material: &str, hot: f64, cells: usize, far: &str, final_time: f64) -> String {
-    format!(
-        r#"(
-    title: "1-D hot spot in HMX at {hot} K with hydrodynamics",
-    geometry: (cells: [{cells}], prob_lo: [0.0], prob_hi: [{LENGTH:e}]),
-    boundaries: (x: (lo: Reflecting, hi: {far})),
-    amr: (max_grid_size: {cells}, blocking_factor: 4),
-    time: (final_time: {final_time:e}, cfl: 0.5),
-    physics: Solid(material: {material}, reaction: (), conduction: true),
-    initial: Regions(
-        background: (material: "hmx_epp", density: {DENSITY}, velocity: [0.0], temperature: {COLD}),
-        regions: [(shape: Box(lo: [-1.0], hi: [{HALF_WIDTH:e}]),
-                   state: (material: "hmx_epp", density: {DENSITY}, velocity: [0.0], temperature: {hot}))],
-    ),
-    output: (plot_initial: false),
-)"#
-    )
+    let title = format!("1-D hot spot in HMX at {hot} K with hydrodynamics");
+    let amr = format!("max_grid_size: {cells}, blocking_factor: 4");
+    slab_deck(&title, material, hot, cells, &amr, far, final_time)
 }
 
 /// The hydrodynamic run of the module docs, explained (measured figures there):
